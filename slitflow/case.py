@@ -1,0 +1,208 @@
+"""One case: its geometry, derived quantities, rendered decks and the files of its folder.
+
+:func:`build_case` is pure (no disk access): it turns a resolved case parameter set into the
+bytes of every file the case folder holds, so that ``prepare`` can validate and hash
+everything before it writes anything, and compare with what is already on disk.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import math
+import subprocess
+import tempfile
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from slitflow import __version__, deck
+from slitflow.barrier import Barrier, barrier_mesh, plane_mesh, write_stl
+from slitflow.contact import contact_settings
+from slitflow.packing import block_positions, packing_fraction, write_data_file
+from slitflow.study.derive import GRAVITY, contact_input, contact_times, steps, timestep
+
+DECK = "in.slitflow"
+RESUME_DECK = "in.resume"
+FILES = {
+    "data": "particles.data",
+    "barrier": "meshes/barrier.stl",
+    "gauge": "meshes/gauge.stl",
+    "sink": "meshes/sink.stl",
+    "dump": "post/particles_*.dump",
+    "series": "post/series.txt",
+    "passed_particles": "post/passed_particles.txt",
+    "restart": "restart/restart_*.bin",
+    "final_restart": "restart/final.bin",
+}
+
+
+@dataclass
+class CaseFiles:
+    """Everything a case folder holds after ``prepare``: relative path -> bytes."""
+
+    case_id: str
+    files: dict[str, bytes] = field(default_factory=dict)
+    manifest: dict = field(default_factory=dict)
+
+    def digest(self) -> str:
+        """Hash of all inputs (not of case.json's own volatile fields)."""
+        h = hashlib.sha256()
+        for name in sorted(self.files):
+            if name == "case.json":
+                continue
+            h.update(name.encode())
+            h.update(hashlib.sha256(self.files[name]).digest())
+        return h.hexdigest()
+
+
+def make_barrier(case: dict) -> Barrier:
+    g, b, c = case["geometry"], case["barrier"], case["case"]
+    return Barrier(x=g["barrier_x"], width=g["width"], height=g["height"],
+                   thickness=g["barrier_thickness"], slit_width=c["slit_width"],
+                   slit_count=b["slit_count"], slit_spacing=b["slit_spacing"])
+
+
+def _stl_bytes(points: np.ndarray, tris: np.ndarray) -> bytes:
+    with tempfile.TemporaryDirectory() as tmp:
+        p = Path(tmp) / "m.stl"
+        write_stl(p, points, tris)
+        return p.read_bytes()
+
+
+def _data_bytes(case: dict) -> bytes:
+    g, p = case["geometry"], case["particles"]
+    pos = block_positions(case, case["case"]["seed"])
+    top = g["height"] if g["lid"] else 3.0 * g["height"]
+    with tempfile.TemporaryDirectory() as tmp:
+        f = Path(tmp) / "particles.data"
+        write_data_file(f, pos, p["diameter"], p["density"], (g["length"], g["width"], top))
+        return f.read_bytes()
+
+
+@lru_cache(maxsize=1)
+def liggghts_version() -> str:
+    """LIGGGHTS version as its binary reports it (or 'not installed')."""
+    try:
+        out = subprocess.run(["liggghts", "-h", "-log", "none"], capture_output=True,
+                             text=True, timeout=20, stdin=subprocess.DEVNULL,
+                             cwd=tempfile.gettempdir())
+    except (OSError, subprocess.TimeoutExpired):
+        return "not installed"
+    for line in (out.stdout + out.stderr).splitlines():
+        if "LIGGGHTS" in line and ("Version" in line or "version" in line):
+            return line.strip()
+    return "unknown"
+
+
+def barrier_text(b: Barrier) -> str:
+    if b.closed:
+        return "no outlet as the closed reference"
+    n = b.slit_count
+    s = f"{n} slit{'s' if n > 1 else ''} of width {b.slit_width:g} m"
+    return s + (f", centre spacing {b.slit_spacing:g} m" if n > 1 else "")
+
+
+def render_context(case: dict, dt: float, barrier: Barrier, resume: bool) -> dict:
+    """Everything the deck templates reference. Numbers stay numbers; the only strings are
+    fixed file names and the contact-model words assembled by :mod:`slitflow.contact`."""
+    g, run, out = case["geometry"], case["run"], case["output"]
+    theta = math.radians(case["case"]["slope"])
+    settings = contact_settings(contact_input(case))
+    gauge_x = g["barrier_x"] + g["barrier_thickness"] + g["gauge_offset"]
+    halt_steps = steps(run["halt_time"], dt) if run["halt_time"] > 0 else 0
+    return {
+        "version": __version__,
+        "resume": resume,
+        "case": {"id": case["case"]["id"], "slope": float(case["case"]["slope"])},
+        "dt": dt,
+        "steps": {
+            "end": steps(run["end_time"], dt),
+            "chunk": steps(run["check_interval"], dt),
+            "halt": halt_steps,
+            "dump": steps(out["dump_interval"], dt),
+            "series": steps(out["series_interval"], dt),
+            "thermo": steps(out["thermo_interval"], dt),
+            "restart": steps(out["restart_interval"], dt),
+        },
+        "halt": {"ke": run["halt_ke"]},
+        "processors": None,
+        "neighbor_skin": run["neighbor_skin"] * case["particles"]["diameter"],
+        "gravity": GRAVITY,
+        "gravity_vector": [math.sin(theta), 0.0, -math.cos(theta)],
+        "contact": {
+            "models": deck.trusted(settings.models),
+            "keywords": deck.trusted(settings.keywords),
+            "properties": settings.properties,
+        },
+        "walls": {"lid": g["lid"], "length": g["length"], "width": g["width"],
+                  "height": g["height"]},
+        "barrier": {"reference_point": list(barrier.reference_point())},
+        "barrier_text": deck.trusted(barrier_text(barrier).replace(",", "")),
+        "gauge": {"x": gauge_x},
+        "sink": ({"distance": run["delete_distance"]} if run["delete_distance"] > 0 else None),
+        "lost": "warn" if not g["lid"] else "error",
+        "files": FILES,
+    }
+
+
+def build_case(case: dict) -> CaseFiles:
+    """All files of one case folder, in memory."""
+    g = case["geometry"]
+    dt, dt_how = timestep(case)
+    barrier = make_barrier(case)
+    cf = CaseFiles(case["case"]["id"])
+    cf.files[FILES["barrier"]] = _stl_bytes(*barrier_mesh(barrier))
+    gauge_x = g["barrier_x"] + g["barrier_thickness"] + g["gauge_offset"]
+    cf.files[FILES["gauge"]] = _stl_bytes(*plane_mesh(gauge_x, g["width"], g["height"]))
+    if case["run"]["delete_distance"] > 0:
+        sink_x = gauge_x + case["run"]["delete_distance"]
+        cf.files[FILES["sink"]] = _stl_bytes(*plane_mesh(sink_x, g["width"], g["height"]))
+    cf.files[FILES["data"]] = _data_bytes(case)
+    cf.files[DECK] = deck.render("in.slitflow.j2",
+                                 render_context(case, dt, barrier, False)).encode()
+    cf.files[RESUME_DECK] = deck.render("in.resume.j2",
+                                        render_context(case, dt, barrier, True)).encode()
+    settings = contact_settings(contact_input(case))
+    ctx = render_context(case, dt, barrier, False)
+    times = contact_times(case, case["contact"]["model"], case["case"]["slope"])
+    hashes = {name: hashlib.sha256(data).hexdigest() for name, data in sorted(cf.files.items())}
+    manifest = {
+        "id": cf.case_id,
+        "slitflow_version": __version__,
+        "liggghts_version": liggghts_version(),
+        "parameters": {k: v for k, v in case.items() if k != "case"},
+        "case": case["case"],
+        "derived": {
+            "timestep": dt,
+            "timestep_choice": dt_how,
+            "contact_times": times,
+            "contact": settings.derived,
+            "pair_style": f"gran {settings.models} {settings.keywords}",
+            "properties": [{"name": p.name, "style": p.style, "values": list(p.values)}
+                           for p in settings.properties],
+            "steps": ctx["steps"],
+            "gravity_vector": ctx["gravity_vector"],
+            "barrier": barrier.describe(),
+            "gauge_x": ctx["gauge"]["x"],
+            "packing_fraction": packing_fraction(case),
+            "released_mass": case["particles"]["count"] * settings.derived["mass"],
+            "grain_mass": settings.derived["mass"],
+        },
+        "files": dict(FILES, deck=DECK, resume_deck=RESUME_DECK),
+        "hashes": hashes,
+    }
+    cf.manifest = manifest
+    manifest["input_hash"] = cf.digest()
+    cf.files["case.json"] = (json.dumps(manifest, indent=2, sort_keys=False) + "\n").encode()
+    return cf
+
+
+def json_bytes(obj) -> bytes:
+    buf = io.StringIO()
+    json.dump(obj, buf, indent=2)
+    buf.write("\n")
+    return buf.getvalue().encode()

@@ -1,0 +1,63 @@
+"""A few steps of a case's deck in a scratch copy: does LIGGGHTS accept it as rendered?
+
+Used by ``prepare --check`` and by the tests. The copy's deck differs from the case's only in
+the value of ``end_step`` (and ``chunk``), so what is checked is the real deck.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from slitflow import liggghts
+
+_END = re.compile(r"^variable end_step\s+equal\s+\S+", re.MULTILINE)
+_CHUNK = re.compile(r"^variable chunk\s+equal\s+\S+", re.MULTILINE)
+
+
+@dataclass
+class CheckResult:
+    ok: bool
+    error: str
+    output: str
+    workdir: Path | None = None
+
+
+def shortened_deck(text: str, steps: int) -> str:
+    """The deck with its end step set to ``steps``."""
+    text = _END.sub(f"variable end_step     equal {steps}", text, count=1)
+    return _CHUNK.sub(f"variable chunk        equal {max(1, steps // 2)}", text, count=1)
+
+
+def check_case(case_dir: Path, steps: int = 50, keep: Path | None = None,
+               timeout: float = 300.0) -> CheckResult:
+    """Run ``steps`` steps of ``case_dir``'s deck in a scratch copy (or in ``keep``)."""
+    work = Path(keep) if keep else Path(tempfile.mkdtemp(prefix="slitflow-check-"))
+    try:
+        if work.exists():
+            shutil.rmtree(work)
+        shutil.copytree(case_dir, work, ignore=shutil.ignore_patterns("post", "restart"))
+        (work / "post").mkdir()
+        (work / "restart").mkdir()
+        deck = work / "in.slitflow"
+        deck.write_text(shortened_deck(deck.read_text(), steps))
+        try:
+            proc = subprocess.run(liggghts.command("in.slitflow", "log.liggghts"), cwd=work,
+                                  capture_output=True, text=True, timeout=timeout,
+                                  stdin=subprocess.DEVNULL)
+        except subprocess.TimeoutExpired:
+            return CheckResult(False, f"timed out after {timeout:g} s", "", work)
+        out = proc.stdout + proc.stderr
+        err = liggghts.first_error(out) or liggghts.first_error(
+            liggghts.read_text(work / "log.liggghts"))
+        ok = proc.returncode == 0 and err is None and liggghts.halt_line(out) is not None
+        if not ok and err is None:
+            err = f"liggghts exited with code {proc.returncode}"
+        return CheckResult(ok, err or "", out, work)
+    finally:
+        if keep is None:
+            shutil.rmtree(work, ignore_errors=True)

@@ -1,0 +1,121 @@
+"""``slitflow prepare``: a resolved study becomes a study folder with one folder per case.
+
+Nothing is written until every case has been built in memory, so a bad study leaves the disk
+untouched. Each case folder is written under a temporary name and renamed into place, so an
+interrupted ``prepare`` never leaves a half-written case. Re-running ``prepare`` is idempotent:
+a case whose inputs hash the same as on disk is left alone (with its run results); a case whose
+inputs changed is refused unless ``force``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from slitflow import __version__
+from slitflow.case import CaseFiles, build_case, json_bytes
+from slitflow.study.load import StudyError
+from slitflow.study.sweep import expand
+from slitflow.study.toml_out import study_to_toml
+
+STUDY_JSON = "study.json"
+STUDY_TOML = "study.toml"
+
+
+@dataclass
+class PrepareResult:
+    out: Path
+    written: list[str] = field(default_factory=list)
+    unchanged: list[str] = field(default_factory=list)
+    replaced: list[str] = field(default_factory=list)
+    cases: list[CaseFiles] = field(default_factory=list)
+
+
+def atomic_write(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _existing_hash(case_dir: Path) -> str | None:
+    try:
+        return json.loads((case_dir / "case.json").read_text())["input_hash"]
+    except (OSError, ValueError, KeyError):
+        return None
+
+
+def study_manifest(study: dict, cases: list[CaseFiles]) -> dict:
+    return {
+        "name": study["study"]["name"],
+        "description": study["study"]["description"],
+        "slitflow_version": __version__,
+        "cases": [
+            dict(cf.manifest["case"], dir=cf.case_id, input_hash=cf.manifest["input_hash"])
+            for cf in cases
+        ],
+    }
+
+
+def prepare(study: dict, out: Path, force: bool = False, dry_run: bool = False) -> PrepareResult:
+    """Build every case in memory, then write the study folder (unless ``dry_run``)."""
+    cases = [build_case(c) for c in expand(study)]
+    result = PrepareResult(out=out, cases=cases)
+    conflicts = []
+    for cf in cases:
+        old = _existing_hash(out / cf.case_id)
+        if old is None and (out / cf.case_id).exists() and any((out / cf.case_id).iterdir()):
+            conflicts.append(f"{cf.case_id}: folder exists but holds no valid case.json")
+        elif old is None:
+            result.written.append(cf.case_id)
+        elif old == cf.manifest["input_hash"]:
+            result.unchanged.append(cf.case_id)
+        else:
+            conflicts.append(f"{cf.case_id}: inputs changed since the last prepare")
+            result.replaced.append(cf.case_id)
+    if conflicts and not force:
+        raise StudyError([f"{c}; use --force to replace it (its results are discarded)"
+                          for c in conflicts], str(out))
+    if dry_run:
+        return result
+    out.mkdir(parents=True, exist_ok=True)
+    for cf in cases:
+        if cf.case_id in result.unchanged:
+            continue
+        _write_case(out, cf)
+    atomic_write(out / STUDY_TOML, study_to_toml(study).encode())
+    atomic_write(out / STUDY_JSON, json_bytes(study_manifest(study, cases)))
+    return result
+
+
+def _write_case(out: Path, cf: CaseFiles) -> None:
+    """Write one case folder under a temporary name, then swap it into place."""
+    tmp = Path(tempfile.mkdtemp(prefix=f".{cf.case_id}.", dir=out))
+    try:
+        for name, data in cf.files.items():
+            p = tmp / name
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.write_bytes(data)
+        for sub in ("post", "restart"):
+            (tmp / sub).mkdir(exist_ok=True)
+        final = out / cf.case_id
+        if final.exists():
+            trash = Path(tempfile.mkdtemp(prefix=f".{cf.case_id}.old.", dir=out))
+            final.rename(trash / "case")
+            tmp.rename(final)
+            shutil.rmtree(trash, ignore_errors=True)
+        else:
+            tmp.rename(final)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise

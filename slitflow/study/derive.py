@@ -1,0 +1,111 @@
+"""Quantities derived from a resolved study or case: contact input, contact times, timestep.
+
+The timestep is chosen from the *damped* contact duration of the stiffest contact the case can
+have (particle-particle has half the effective mass of particle-wall, so it is the shorter):
+``dt = min(t_c,pp, t_c,pw) / run.timestep_factor``. Fifty steps per contact is the usual
+resolution for a linear spring-dashpot (Luding 2008); the stable limit enforced on a user's
+timestep is a tenth of the shortest contact, below which Verlet integration of a damped
+oscillator loses the restitution badly. For Hertz the contact time depends on the impact
+speed; slitflow takes the free-fall speed from the top of the block to the barrier's foot,
+the fastest normal approach a grain can reach, which gives the shortest contact.
+"""
+
+from __future__ import annotations
+
+import math
+
+from slitflow import physics
+from slitflow.contact import ContactInput
+
+GRAVITY = 9.81  # m/s2
+
+
+def contact_input(study: dict) -> ContactInput:
+    """The contact parameters of a resolved study or case."""
+    c, p = study["contact"], study["particles"]
+    return ContactInput(
+        model=c["model"],
+        diameter=p["diameter"],
+        density=p["density"],
+        kn=c["kn"],
+        kt=c["kn"] * c["kt_over_kn"],
+        restitution_pp=c["restitution"],
+        restitution_pw=c["restitution_wall"],
+        friction_pp=c["friction"],
+        friction_pw=c["friction_wall"],
+        rolling=c["rolling"],
+        rolling_friction_pp=c["rolling_friction"],
+        rolling_friction_pw=c["rolling_friction_wall"],
+        rolling_viscous_damping=c["rolling_viscous_damping"],
+        rolling_stiffness=c["rolling_stiffness"],
+        youngs_modulus=c["youngs_modulus"],
+        poisson_ratio=c["poisson_ratio"],
+        wall_youngs_modulus=c["wall_youngs_modulus"],
+        wall_poisson_ratio=c["wall_poisson_ratio"],
+        tangential_damping=c["tangential_damping"],
+        limit_force=c["limit_force"],
+    )
+
+
+def impact_speed(study: dict, slope_deg: float) -> float:
+    """Free-fall speed [m/s] from the block's top to the barrier's foot: an upper bound of the
+    normal approach speed of any contact in the case."""
+    g = study["geometry"]
+    drop = g["block_height"] + (g["barrier_x"] - (g["block_front"] - g["block_length"])) \
+        * math.sin(math.radians(slope_deg))
+    return math.sqrt(2.0 * GRAVITY * max(drop, g["block_height"]))
+
+
+def contact_times(study: dict, model: str, slope_deg: float) -> dict[str, float]:
+    """Contact durations [s] of the particle-particle and particle-wall contacts."""
+    c, p = study["contact"], study["particles"]
+    m = physics.sphere_mass(p["diameter"], p["density"])
+    r = 0.5 * p["diameter"]
+    if model == "hooke":
+        return {
+            "particle_particle": physics.hooke_contact_time(c["kn"], m / 2.0, c["restitution"]),
+            "particle_wall": physics.hooke_contact_time(c["kn"], m, c["restitution_wall"]),
+        }
+    v = impact_speed(study, slope_deg)
+    y_pp = physics.effective_youngs(c["youngs_modulus"], c["poisson_ratio"],
+                                    c["youngs_modulus"], c["poisson_ratio"])
+    y_pw = physics.effective_youngs(c["youngs_modulus"], c["poisson_ratio"],
+                                    c["wall_youngs_modulus"], c["wall_poisson_ratio"])
+    return {
+        "particle_particle": physics.hertz_contact_time(m / 2.0, r / 2.0, y_pp, v),
+        "particle_wall": physics.hertz_contact_time(m, r, y_pw, v),
+        "impact_speed": v,
+        "rayleigh": physics.rayleigh_time(p["diameter"], p["density"], c["youngs_modulus"],
+                                          c["poisson_ratio"]),
+    }
+
+
+def _models(study: dict) -> list[str]:
+    return study["sweep"]["model"] or [study["contact"]["model"]]
+
+
+def stable_timestep_limit(study: dict) -> float:
+    """Largest timestep accepted from a user: a tenth of the shortest contact of any case."""
+    worst = max(study["sweep"]["slopes"])
+    times = []
+    for model in _models(study):
+        t = contact_times(study, model, worst)
+        times += [t["particle_particle"], t["particle_wall"]]
+    return min(times) / 10.0
+
+
+def timestep(case: dict) -> tuple[float, str]:
+    """The case's timestep [s] and a sentence saying how it was chosen."""
+    run = case["run"]
+    if run["timestep"] is not None:
+        return run["timestep"], "set in the study file (run.timestep)"
+    t = contact_times(case, case["contact"]["model"], case["case"]["slope"])
+    tc = min(t["particle_particle"], t["particle_wall"])
+    factor = run["timestep_factor"]
+    return tc / factor, (f"shortest damped contact duration {tc:.6g} s "
+                         f"(particle-particle) / run.timestep_factor {factor:g}")
+
+
+def steps(interval: float, dt: float) -> int:
+    """Whole number of steps nearest to ``interval`` seconds (at least one)."""
+    return max(1, int(round(interval / dt)))

@@ -1,0 +1,278 @@
+"""Reading, merging and validating study files.
+
+A study is resolved in layers: the schema defaults (Table 1), then an optional preset, then the
+user's file. Every problem found is collected, so that a user fixing a file sees all of them at
+once, one line each, naming the field, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from slitflow.study.schema import BY_PATH, SECTIONS, Field, defaults
+
+PRESET_PACKAGE = "slitflow.study.presets"
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]{0,63}$")
+MAX_PACKING_FRACTION = math.pi / 6.0  # simple cubic lattice, the packing slitflow builds
+
+
+class StudyError(Exception):
+    """A study that cannot be used; ``problems`` holds one line per problem."""
+
+    def __init__(self, problems: list[str], source: str = "study"):
+        self.problems = problems
+        self.source = source
+        super().__init__("\n".join(f"{source}: {p}" for p in problems))
+
+
+def list_presets() -> dict[str, str]:
+    """Embedded presets by name, with the description each one gives of itself."""
+    out = {}
+    for entry in sorted(resources.files(PRESET_PACKAGE).iterdir(), key=lambda p: p.name):
+        if entry.name.endswith(".toml"):
+            data = tomllib.loads(entry.read_text(encoding="utf-8"))
+            out[entry.name[:-5]] = data.get("study", {}).get("description", "")
+    return out
+
+
+def preset_text(name: str, source: str = "preset") -> str:
+    """TOML text of an embedded preset."""
+    presets = list_presets()
+    if name not in presets:
+        raise StudyError([f"preset = {name!r}: must be one of {', '.join(map(repr, presets))}"],
+                         source)
+    return (resources.files(PRESET_PACKAGE) / f"{name}.toml").read_text(encoding="utf-8")
+
+
+def parse_toml(text: str, source: str) -> dict[str, Any]:
+    """Parse TOML, turning a syntax error into a one-line :class:`StudyError`."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise StudyError([f"not valid TOML: {exc}"], source) from None
+
+
+def _fmt(value: Any) -> str:
+    return repr(value) if isinstance(value, str) else str(value).lower() \
+        if isinstance(value, bool) else str(value)
+
+
+def _check_scalar(f: Field, value: Any, base: str) -> tuple[Any, str | None]:
+    """Coerce and range-check one scalar against ``f`` (``base`` is its kind without 's')."""
+    if base == "float":
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            return value, f"must be a number ({f.unit}), {f.range_text()}"
+        value = float(value)
+        if not math.isfinite(value):
+            return value, f"must be a finite number, {f.range_text()}"
+    elif base in ("int", "seed"):
+        if isinstance(value, bool) or not isinstance(value, int):
+            return value, f"must be an integer, {f.range_text()}"
+    elif base == "bool":
+        if not isinstance(value, bool):
+            return value, "must be true or false"
+        return value, None
+    elif base == "name":
+        if not isinstance(value, str) or not _NAME.match(value):
+            return value, "must be 1-64 letters, digits, '_', '.' or '-', starting with a " \
+                          "letter or digit"
+        return value, None
+    elif base == "str":
+        if not isinstance(value, str):
+            return value, f"must be a string, {f.range_text()}"
+        if f.choices and value not in f.choices:
+            return value, f"must be {f.range_text()}"
+        return value, None
+    if f.lo is not None and (value < f.lo or (f.lo_open and value == f.lo)):
+        return value, f"must be {f.range_text()}"
+    if f.hi is not None and (value > f.hi or (f.hi_open and value == f.hi)):
+        return value, f"must be {f.range_text()}"
+    return value, None
+
+
+def check_field(f: Field, value: Any) -> tuple[Any, str | None]:
+    """Type- and range-check ``value`` for field ``f``; returns (coerced value, problem)."""
+    if value is None:
+        return None, None if f.optional else "is required"
+    if f.kind.endswith("s"):
+        if not isinstance(value, list) or not value:
+            return value, f"must be a non-empty list, each {f.range_text()}"
+        out = []
+        for item in value:
+            item, problem = _check_scalar(f, item, f.kind[:-1])
+            if problem:
+                return value, f"item {_fmt(item)} {problem}"
+            out.append(item)
+        if len(set(out)) != len(out):
+            return value, "must not repeat a value"
+        return out, None
+    return _check_scalar(f, value, f.kind)
+
+
+def merge_layer(study: dict, layer: dict, source: str, problems: list[str]) -> None:
+    """Overlay one parsed TOML layer onto ``study`` in place, recording unknown names."""
+    for section, table in layer.items():
+        if section == "preset":
+            continue
+        if section not in SECTIONS:
+            problems.append(f"[{section}]: unknown section; allowed: {', '.join(SECTIONS)}")
+            continue
+        if not isinstance(table, dict):
+            problems.append(f"{section}: must be a table [{section}]")
+            continue
+        if section == "sweep" and ("slit_width" in table) != ("slit_over_r" in table):
+            # Giving one outlet unit replaces the other one of the layer below.
+            study["sweep"]["slit_width" if "slit_over_r" in table else "slit_over_r"] = None
+        for key, value in table.items():
+            path = f"{section}.{key}"
+            if path not in BY_PATH:
+                known = ", ".join(k.split(".", 1)[1] for k in BY_PATH if k.startswith(section))
+                problems.append(f"{path}: unknown field; [{section}] has {known}")
+                continue
+            study[section][key] = value
+
+
+def resolve(user_text: str | None = None, preset: str | None = None,
+            source: str = "study") -> dict[str, dict[str, Any]]:
+    """Defaults, then ``preset``, then the user's TOML text; validated. Raises StudyError."""
+    study = defaults()
+    problems: list[str] = []
+    user = parse_toml(user_text, source) if user_text is not None else {}
+    file_preset = user.get("preset")
+    if file_preset is not None and not isinstance(file_preset, str):
+        raise StudyError([f"preset = {_fmt(file_preset)}: must be a preset name"], source)
+    for name in (preset, file_preset):
+        if name:
+            merge_layer(study, parse_toml(preset_text(name, source), f"preset {name}"),
+                        f"preset {name}", problems)
+    merge_layer(study, user, source, problems)
+    for path, f in BY_PATH.items():
+        value, problem = check_field(f, study[f.section][f.key])
+        if problem:
+            problems.append(f"{path} = {_fmt(value)}: {problem}")
+        else:
+            study[f.section][f.key] = value
+    if not problems:
+        problems += consistency_problems(study)
+    if problems:
+        raise StudyError(problems, source)
+    return study
+
+
+def slit_widths(study: dict) -> list[float]:
+    """Outlet widths S [m] of the sweep, whichever unit the file used."""
+    sw = study["sweep"]
+    if sw["slit_width"] is not None:
+        return list(sw["slit_width"])
+    r = 0.5 * study["particles"]["diameter"]
+    return [s * r for s in sw["slit_over_r"]]
+
+
+def consistency_problems(study: dict) -> list[str]:
+    """Checks that involve several fields: the geometry must be buildable and physical."""
+    g, b, p, sw, run, out = (study[k] for k in
+                             ("geometry", "barrier", "particles", "sweep", "run", "output"))
+    problems = []
+    if sw["slit_width"] is not None and sw["slit_over_r"] is not None:
+        problems.append("sweep.slit_width and sweep.slit_over_r: give one of them, not both")
+        return problems
+    if sw["slit_width"] is None and sw["slit_over_r"] is None:
+        problems.append("sweep.slit_over_r: give the outlet widths (or sweep.slit_width)")
+        return problems
+    D = p["diameter"]
+    rear = g["block_front"] - g["block_length"]
+    if rear < 0:
+        problems.append(f"geometry.block_front = {g['block_front']}: the block's rear face "
+                        f"x = {rear:g} m is outside the domain; must be >= block_length "
+                        f"({g['block_length']} m)")
+    if g["block_front"] >= g["barrier_x"]:
+        problems.append(f"geometry.block_front = {g['block_front']}: the block must lie "
+                        f"upstream of the barrier, i.e. < barrier_x = {g['barrier_x']} m")
+    if g["block_width"] > g["width"]:
+        problems.append(f"geometry.block_width = {g['block_width']}: must be <= channel width "
+                        f"{g['width']} m")
+    if g["block_height"] > g["height"]:
+        problems.append(f"geometry.block_height = {g['block_height']}: must be <= domain "
+                        f"height {g['height']} m")
+    gauge = g["barrier_x"] + g["barrier_thickness"] + g["gauge_offset"]
+    if gauge + run["delete_distance"] >= g["length"]:
+        problems.append(f"geometry.gauge_offset = {g['gauge_offset']}: the gauge plane "
+                        f"(x = {gauge + run['delete_distance']:g} m with run.delete_distance) must "
+                        f"lie inside the domain, i.e. < length = {g['length']} m")
+    for name in ("block_length", "block_width", "block_height"):
+        if g[name] < D:
+            problems.append(f"geometry.{name} = {g[name]}: must be >= particles.diameter {D} m")
+    if problems:
+        return problems
+    sites = lattice_sites(study)
+    n_sites = sites[0] * sites[1] * sites[2]
+    phi = p["count"] * math.pi * D**3 / 6.0 / (g["block_length"] * g["block_width"]
+                                                * g["block_height"])
+    if p["count"] > n_sites:
+        problems.append(
+            f"particles.count = {p['count']}: does not fit the block at a physical packing "
+            f"fraction (packing fraction {phi:.3f} > {MAX_PACKING_FRACTION:.3f} of the cubic "
+            f"lattice; the block holds at most {n_sites} spheres of D = {D} m)")
+    n_slits = b["slit_count"]
+    widths = slit_widths(study)
+    for s in widths:
+        total = n_slits * s
+        if n_slits > 1 and b["slit_spacing"] < s:
+            problems.append(f"barrier.slit_spacing = {b['slit_spacing']}: slits of width {s:g} m "
+                            f"overlap; spacing must be >= the slit width")
+            break
+        span = (n_slits - 1) * b["slit_spacing"] + s
+        if total >= g["width"] or span >= g["width"]:
+            problems.append(f"sweep slit width {s:g} m x {n_slits} slit(s): the outlets "
+                            f"(spanning {span:g} m) must be narrower than the channel width "
+                            f"{g['width']} m")
+            break
+    if run["timestep"] is not None:
+        from slitflow.study.derive import stable_timestep_limit  # local: avoids a cycle
+
+        limit = stable_timestep_limit(study)
+        if run["timestep"] > limit:
+            problems.append(f"run.timestep = {run['timestep']}: must be below the stable limit "
+                            f"{limit:.3g} s (a tenth of the shortest contact duration)")
+    for key in ("dump_interval", "series_interval", "thermo_interval", "restart_interval"):
+        if out[key] > run["end_time"]:
+            problems.append(f"output.{key} = {out[key]}: must be <= run.end_time "
+                            f"{run['end_time']} s")
+    if run["check_interval"] > run["end_time"]:
+        problems.append(f"run.check_interval = {run['check_interval']}: must be <= run.end_time "
+                        f"{run['end_time']} s")
+    return problems
+
+
+def lattice_sites(study: dict) -> tuple[int, int, int]:
+    """Sites of the cubic lattice of spacing >= D that fills the released block."""
+    g, D = study["geometry"], study["particles"]["diameter"]
+    eps = 1e-9
+    return (int(g["block_length"] / D + eps), int(g["block_width"] / D + eps),
+            int(g["block_height"] / D + eps))
+
+
+def load_study(path: str | Path | None = None, preset: str | None = None) -> dict:
+    """Resolve a study from a file and/or a preset name (the public entry point)."""
+    text = None
+    source = f"preset {preset}" if preset else "study"
+    if path is not None:
+        p = Path(path)
+        source = str(p)
+        try:
+            text = p.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise StudyError([f"cannot read the study file: {exc.strerror}"], source) from None
+        except UnicodeDecodeError:
+            raise StudyError(["not a UTF-8 text file"], source) from None
+    return resolve(text, preset, source)
+
+
+def copy_study(study: dict) -> dict:
+    return copy.deepcopy(study)

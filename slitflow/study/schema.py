@@ -1,0 +1,198 @@
+"""The study-file schema: every field with its type, unit, default, allowed range and meaning.
+
+The schema is data, not code, so that validation, ``prepare --show`` and ``docs/study-file.md``
+all come from one table and cannot drift apart. Defaults reproduce Table 1 of Marchelli,
+Leonardi & Pirulli (see ``docs/study-file.md``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+ALL = object()  # marker: no bound
+
+
+@dataclass(frozen=True)
+class Field:
+    """One study-file field. ``kind`` is one of float, int, bool, str, floats, ints, strs, seeds."""
+
+    path: str
+    kind: str
+    default: Any
+    unit: str
+    doc: str
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False  # lower bound excluded
+    hi_open: bool = False
+    choices: tuple[str, ...] | None = None
+    optional: bool = False  # may be absent (None) after resolution
+
+    @property
+    def section(self) -> str:
+        return self.path.split(".", 1)[0]
+
+    @property
+    def key(self) -> str:
+        return self.path.split(".", 1)[1]
+
+    def range_text(self) -> str:
+        """The allowed range in words, for error messages and the docs."""
+        if self.choices:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.lo is None and self.hi is None:
+            return {"bool": "true or false", "str": "a name"}.get(self.kind, "any value")
+        lo = "-inf" if self.lo is None else f"{self.lo:g}"
+        hi = "inf" if self.hi is None else f"{self.hi:g}"
+        left = "(" if (self.lo_open or self.lo is None) else "["
+        right = ")" if (self.hi_open or self.hi is None) else "]"
+        return f"in {left}{lo}, {hi}{right}"
+
+
+F = Field
+SLOPES = [10.0, 20.0, 30.0, 35.0, 40.0]
+SLIT_OVER_R = [2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]
+
+FIELDS: tuple[Field, ...] = (
+    # ---- study ---------------------------------------------------------------------------
+    F("study.name", "name", "paper", "-", "Study name (letters, digits, _ . -; at most 64); "
+      "the default output folder is runs/<name>."),
+    F("study.description", "str", "", "-", "Free text, copied into study.json (never a deck)."),
+    # ---- geometry (Table 1) ----------------------------------------------------------------
+    F("geometry.length", "float", 20.0, "m", "Domain length along the channel (x).",
+      lo=0.0, lo_open=True),
+    F("geometry.width", "float", 2.10, "m", "Channel width (y).", lo=0.0, lo_open=True),
+    F("geometry.height", "float", 1.35, "m", "Domain height normal to the bed (z); the lid.",
+      lo=0.0, lo_open=True),
+    F("geometry.block_length", "float", 4.60, "m", "Released block length (x).",
+      lo=0.0, lo_open=True),
+    F("geometry.block_width", "float", 1.90, "m", "Released block width (y), centred.",
+      lo=0.0, lo_open=True),
+    F("geometry.block_height", "float", 1.00, "m", "Released block height (z), on the bed.",
+      lo=0.0, lo_open=True),
+    F("geometry.block_front", "float", 4.725, "m", "x of the block's downstream face.",
+      lo=0.0, lo_open=True),
+    F("geometry.barrier_x", "float", 8.00, "m", "x of the barrier's upstream face.",
+      lo=0.0, lo_open=True),
+    F("geometry.barrier_thickness", "float", 0.0, "m",
+      "Barrier thickness; 0 is a thin plate (one surface).", lo=0.0),
+    F("geometry.gauge_offset", "float", 0.5, "m",
+      "Distance downstream of the barrier's face of the plane counting passed mass.",
+      lo=0.0, lo_open=True),
+    F("geometry.lid", "bool", True, "-",
+      "Close the domain with a lid at z = height (without it grains overtop at 40 deg)."),
+    # ---- barrier outlets -------------------------------------------------------------------
+    F("barrier.slit_count", "int", 1, "-", "Number of slits, placed symmetrically about the "
+      "channel centre.", lo=1, hi=20),
+    F("barrier.slit_spacing", "float", 0.0, "m",
+      "Centre-to-centre spacing of adjacent slits (needed when slit_count > 1).", lo=0.0),
+    # ---- particles -------------------------------------------------------------------------
+    F("particles.count", "int", 7640, "-", "Number of monodisperse spheres released.",
+      lo=1, hi=10_000_000),
+    F("particles.diameter", "float", 0.1, "m", "Sphere diameter D.", lo=0.0, lo_open=True),
+    F("particles.density", "float", 2500.0, "kg/m3", "Grain density.", lo=0.0, lo_open=True),
+    F("particles.jitter", "float", 0.0, "-",
+      "Random displacement of each lattice site, as a fraction of the gap between spheres.",
+      lo=0.0, hi=1.0),
+    F("particles.seed", "int", 12345, "-",
+      "Base seed of the packing (lattice-site deletion and jitter); replicate k adds k.",
+      lo=1, hi=2**31 - 1),
+    # ---- contact -----------------------------------------------------------------------
+    F("contact.model", "str", "hooke", "-", "Normal contact law: linear spring-dashpot "
+      "(model hooke/stiffness) or Hertz (model hertz); tangential history always.",
+      choices=("hooke", "hertz")),
+    F("contact.kn", "float", 1.0e6, "N/m", "Normal stiffness kN (hooke).",
+      lo=0.0, lo_open=True),
+    F("contact.kt_over_kn", "float", 2.0 / 7.0, "-", "Tangential stiffness kS as a fraction "
+      "of kN (hooke).", lo=0.0, lo_open=True, hi=10.0),
+    F("contact.restitution", "float", 0.2, "-", "Particle-particle restitution coefficient.",
+      lo=0.0, lo_open=True, hi=1.0),
+    F("contact.restitution_wall", "float", 0.2, "-", "Particle-wall restitution coefficient.",
+      lo=0.0, lo_open=True, hi=1.0),
+    F("contact.friction", "float", 0.577, "-", "Particle-particle sliding friction mu_s.",
+      lo=0.0, hi=10.0),
+    F("contact.friction_wall", "float", 0.577, "-", "Particle-wall (and barrier) sliding "
+      "friction.", lo=0.0, hi=10.0),
+    F("contact.rolling", "str", "cdt", "-", "Rolling resistance model; cdt is the paper's "
+      "Eq. 1.", choices=("off", "cdt", "epsd", "epsd2", "epsd3")),
+    F("contact.rolling_friction", "float", 0.0678, "-",
+      "Particle-particle rolling friction mu_r.", lo=0.0, hi=10.0),
+    F("contact.rolling_friction_wall", "float", 0.1356, "-",
+      "Particle-wall rolling friction (2 x particle-particle in the paper).", lo=0.0, hi=10.0),
+    F("contact.rolling_viscous_damping", "float", 0.3, "-",
+      "EPSD/EPSD3 viscous damping ratio eta_r.", lo=0.0, hi=10.0),
+    F("contact.rolling_stiffness", "float", 2.25, "-",
+      "EPSD3 rolling-stiffness prefactor (2.25 reproduces EPSD, Ai et al. 2011).",
+      lo=0.0, lo_open=True, hi=100.0),
+    F("contact.youngs_modulus", "float", 1.0e8, "Pa", "Grain Young's modulus (hertz).",
+      lo=5.0e6, lo_open=True),
+    F("contact.poisson_ratio", "float", 0.25, "-", "Grain Poisson's ratio (hertz).",
+      lo=0.0, hi=0.5, hi_open=True),
+    F("contact.wall_youngs_modulus", "float", 1.0e8, "Pa", "Wall Young's modulus (hertz).",
+      lo=5.0e6, lo_open=True),
+    F("contact.wall_poisson_ratio", "float", 0.25, "-", "Wall Poisson's ratio (hertz).",
+      lo=0.0, hi=0.5, hi_open=True),
+    F("contact.tangential_damping", "bool", True, "-",
+      "Tangential dashpot (gamma_t = gamma_n) on or off."),
+    F("contact.limit_force", "bool", False, "-", "Forbid attractive normal forces; raises the "
+      "effective restitution (0.32 instead of 0.2 at e = 0.2), so off by default."),
+    # ---- sweep ----------------------------------------------------------------------------
+    F("sweep.slopes", "floats", SLOPES, "deg", "Channel inclinations theta.",
+      lo=0.0, hi=90.0, hi_open=True),
+    F("sweep.slit_over_r", "floats", SLIT_OVER_R, "-",
+      "Outlet widths as S/r (r = D/2). Give this or slit_width, not both.",
+      lo=0.0, lo_open=True, optional=True),
+    F("sweep.slit_width", "floats", None, "m", "Outlet widths S in metres.",
+      lo=0.0, lo_open=True, optional=True),
+    F("sweep.rolling", "strs", None, "-", "Sweep the rolling model too (overrides "
+      "contact.rolling).", choices=("off", "cdt", "epsd", "epsd2", "epsd3"), optional=True),
+    F("sweep.model", "strs", None, "-", "Sweep the normal contact law too (overrides "
+      "contact.model).", choices=("hooke", "hertz"), optional=True),
+    F("sweep.closed_reference", "bool", True, "-",
+      "Add a closed-barrier (S = 0) case per slope and contact setting, for F/F0."),
+    F("sweep.replicates", "int", 1, "-", "Repeat each case with packing seeds seed, seed+1, ...",
+      lo=1, hi=1000),
+    F("sweep.seeds", "ints", None, "-", "Explicit packing seeds of the replicates (overrides "
+      "replicates).", lo=1, hi=2**31 - 1, optional=True),
+    # ---- run control ----------------------------------------------------------------------
+    F("run.end_time", "float", 60.0, "s", "Simulated time at which a case stops at the latest.",
+      lo=0.0, lo_open=True),
+    F("run.timestep", "float", None, "s", "Integration timestep; absent = derived from the "
+      "damped contact time.", lo=0.0, lo_open=True, optional=True),
+    F("run.timestep_factor", "float", 50.0, "-", "Steps per shortest contact duration when the "
+      "timestep is derived (dt = t_c,min / factor).", lo=10.0, hi=10000.0),
+    F("run.halt_ke", "float", 1.0e-3, "J", "Halt when the kinetic energy of the grains in the "
+      "domain stays below this ...", lo=0.0),
+    F("run.halt_time", "float", 1.0, "s", "... for this long (0 switches the halt off).",
+      lo=0.0),
+    F("run.check_interval", "float", 0.1, "s", "Simulated time between two halt checks "
+      "(one LIGGGHTS run chunk).", lo=0.0, lo_open=True),
+    F("run.delete_distance", "float", 0.0, "m", "Delete grains this far downstream of the "
+      "gauge plane (0 = keep them); they stay counted as passed.", lo=0.0),
+    F("run.neighbor_skin", "float", 0.2, "-", "Neighbour-list skin as a fraction of D.",
+      lo=0.01, hi=2.0),
+    # ---- output -------------------------------------------------------------------------
+    F("output.dump_interval", "float", 0.5, "s", "Simulated time between particle dumps.",
+      lo=0.0, lo_open=True),
+    F("output.series_interval", "float", 0.005, "s",
+      "Simulated time between rows of the force / passed-mass series.", lo=0.0, lo_open=True),
+    F("output.thermo_interval", "float", 0.05, "s",
+      "Simulated time between LIGGGHTS thermo lines (progress).", lo=0.0, lo_open=True),
+    F("output.restart_interval", "float", 5.0, "s", "Simulated time between restart files.",
+      lo=0.0, lo_open=True),
+)
+
+BY_PATH: dict[str, Field] = {f.path: f for f in FIELDS}
+SECTIONS: tuple[str, ...] = tuple(dict.fromkeys(f.section for f in FIELDS))
+
+
+def defaults() -> dict[str, dict[str, Any]]:
+    """The study every file starts from: Table 1 of the paper."""
+    out: dict[str, dict[str, Any]] = {s: {} for s in SECTIONS}
+    for f in FIELDS:
+        value = f.default
+        if isinstance(value, list):
+            value = list(value)
+        out[f.section][f.key] = value
+    return out

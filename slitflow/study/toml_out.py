@@ -1,0 +1,28 @@
+"""A resolved study written back as a valid, commented study file (``prepare --show``)."""
+
+from __future__ import annotations
+
+import tomli_w
+
+from slitflow.study.schema import BY_PATH, SECTIONS
+
+
+def study_to_toml(study: dict) -> str:
+    """TOML text that :func:`slitflow.study.load.resolve` turns back into ``study``.
+
+    Each field is preceded by a comment with its unit and meaning, so the output is a usable
+    starting point for a new study file. Absent optional fields are written as comments.
+    """
+    lines = ["# slitflow study file: every field with its resolved value.",
+             "# Units are SI; see docs/study-file.md for ranges.", ""]
+    for section in SECTIONS:
+        lines.append(f"[{section}]")
+        for key, value in study[section].items():
+            f = BY_PATH[f"{section}.{key}"]
+            lines.append(f"# {f.doc} [{f.unit}]")
+            if value is None:
+                lines.append(f"# {key} = (not set)")
+            else:
+                lines.append(tomli_w.dumps({key: value}).strip())
+        lines.append("")
+    return "\n".join(lines)
