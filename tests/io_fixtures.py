@@ -1,0 +1,149 @@
+"""A tiny real LIGGGHTS run whose output the ``slitflow.io`` tests parse.
+
+Why a real run: the parser must read what LIGGGHTS actually writes (trailing spaces, ``%g``
+numbers, zero-atom frames, shrinking counts as ``fix massflow/mesh ... delete_atoms yes`` removes
+grains), not what we believe it writes. The run takes about 2 s and is shared by all io tests
+(session scope). It produces, in a case-folder layout (docs/case-folder.md):
+
+* ``post/particles_<step>.dump`` every 1000 steps (contract columns), steps 0..22000; grains are
+  deleted at the gauge (the grains that start between barrier and gauge go first); at step
+  20000 all grains but one are deleted and the dump is restricted to ``id > 1``, so steps
+  21000 and 22000 are frames with zero atoms;
+* ``post/downstream.dump``: one file with many frames, another column order, only grains with
+  ``vx > 0.5`` (``dump_modify thresh``), so the first frame (at rest) holds zero atoms;
+* ``post/series.txt`` (``fix print``) and ``post/passed_particles.txt`` (``massflow/mesh file``);
+* ``meshes/barrier.stl``, ``meshes/gauge.stl`` and a ``case.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+LIGGGHTS = shutil.which("liggghts")
+TIMESTEP = 5e-5
+DUMP_COLUMNS = "id type x y z vx vy vz omegax omegay omegaz radius mass".split()
+
+DECK = """\
+atom_style granular
+atom_modify map array sort 0 0
+boundary f f f
+newton off
+communicate single vel yes
+units si
+read_data particles.data
+neighbor 0.02 bin
+neigh_modify delay 0
+fix m1 all property/global kn peratomtypepair 2 1e6 1e6 1e6 1e6
+fix m2 all property/global kt peratomtypepair 2 2.857e5 2.857e5 2.857e5 2.857e5
+fix m3 all property/global gamman peratomtypepair 2 1000 700 700 700
+fix m4 all property/global gammat peratomtypepair 2 1000 700 700 700
+fix m5 all property/global coefficientFriction peratomtypepair 2 0.577 0.577 0.577 0.577
+fix m6 all property/global coefficientRollingFriction peratomtypepair 2 0.0678 0.1356 0.1356 0.1356
+pair_style gran model hooke/stiffness tangential history rolling_friction cdt
+pair_coeff * *
+timestep {dt}
+fix grav all gravity 9.81 vector 0.5 0 -0.866
+fix wfloor all wall/gran model hooke/stiffness tangential history rolling_friction cdt primitive type 2 zplane 0.0
+fix wlid all wall/gran model hooke/stiffness tangential history rolling_friction cdt primitive type 2 zplane 1.35
+fix wy0 all wall/gran model hooke/stiffness tangential history rolling_friction cdt primitive type 2 yplane 0.0
+fix wy1 all wall/gran model hooke/stiffness tangential history rolling_friction cdt primitive type 2 yplane 2.1
+fix wx0 all wall/gran model hooke/stiffness tangential history rolling_friction cdt primitive type 2 xplane 0.0
+fix wx1 all wall/gran model hooke/stiffness tangential history rolling_friction cdt primitive type 2 xplane 3.0
+fix barrier all mesh/surface/stress file meshes/barrier.stl type 2 reference_point 1.0 1.05 0.0
+fix wbar all wall/gran model hooke/stiffness tangential history rolling_friction cdt mesh n_meshes 1 meshes barrier
+fix gauge all mesh/surface file meshes/gauge.stl type 2
+fix passed all massflow/mesh mesh gauge vec_side 1 0 0 count once delete_atoms yes file post/passed_particles.txt writeTime
+fix integr all nve/sphere
+thermo_style custom step time atoms ke f_barrier[1] f_passed[1] f_passed[2]
+thermo 1000
+thermo_modify lost ignore norm no
+variable t equal time
+variable fx equal f_barrier[1]
+variable fy equal f_barrier[2]
+variable fz equal f_barrier[3]
+variable mx equal f_barrier[4]
+variable my equal f_barrier[5]
+variable mz equal f_barrier[6]
+variable pm equal f_passed[1]
+variable pn equal f_passed[2]
+variable ke equal ke
+variable na equal atoms
+fix fout all print 100 "$(step) ${{t}} ${{fx}} ${{fy}} ${{fz}} ${{mx}} ${{my}} ${{mz}} ${{pm}} ${{pn}} ${{ke}} ${{na}}" file post/series.txt screen no title "step time fx fy fz mx my mz passed_mass passed_count ke natoms"
+dump d all custom 1000 post/particles_*.dump id type x y z vx vy vz omegax omegay omegaz radius mass
+dump d2 all custom 2000 post/downstream.dump x y z id radius vx vy vz type mass
+dump_modify d2 thresh vx > 0.5
+run 20000
+group keep id 1
+group rest subtract all keep
+delete_atoms group rest
+dump_modify d thresh id > 1
+run 2000
+"""
+
+
+def _stl(name: str, tris: list[tuple[tuple[float, float, float], ...]],
+         normal: tuple[float, float, float]) -> str:
+    out = [f"solid {name}"]
+    for tri in tris:
+        out += [f" facet normal {normal[0]} {normal[1]} {normal[2]}", "  outer loop"]
+        out += [f"   vertex {x} {y} {z}" for x, y, z in tri]
+        out += ["  endloop", " endfacet"]
+    out.append(f"endsolid {name}")
+    return "\n".join(out) + "\n"
+
+
+def _rect_x(x: float, y0: float, y1: float, z0: float, z1: float):
+    return [((x, y0, z0), (x, y1, z0), (x, y1, z1)), ((x, y0, z0), (x, y1, z1), (x, y0, z1))]
+
+
+def write_case(root: Path) -> Path:
+    """Write the inputs of the fixture run into ``root`` and return it."""
+    (root / "meshes").mkdir(parents=True, exist_ok=True)
+    (root / "post").mkdir(exist_ok=True)
+    # barrier at x = 1 with one slit 0.925 < y < 1.175; gauge plane at x = 1.5
+    barrier = _rect_x(1.0, 0.0, 0.925, 0.0, 1.35) + _rect_x(1.0, 1.175, 2.1, 0.0, 1.35)
+    (root / "meshes/barrier.stl").write_text(_stl("barrier", barrier, (-1, 0, 0)))
+    (root / "meshes/gauge.stl").write_text(_stl("gauge", _rect_x(1.5, 0, 2.1, 0, 1.35),
+                                                (-1, 0, 0)))
+    atoms = []
+    for i in list(range(8)) + [10, 11, 12]:  # 3 layers start between barrier and gauge
+        for j in range(19):
+            for k in range(4):
+                x, y, z = 0.15 + 0.1 * i, 0.15 + 0.1 * j, 0.05 + 0.1 * k
+                atoms.append(f"{len(atoms) + 1} 1 0.1 2500 {x:.4f} {y:.4f} {z:.4f}")
+    (root / "particles.data").write_text(
+        "LIGGGHTS data\n\n"
+        f"{len(atoms)} atoms\n2 atom types\n\n"
+        "0 3.0 xlo xhi\n0 2.1 ylo yhi\n0 1.35 zlo zhi\n\nAtoms\n\n" + "\n".join(atoms) + "\n"
+    )
+    (root / "in.slitflow").write_text(DECK.format(dt=TIMESTEP))
+    case = {
+        "case_id": "io_fixture",
+        "parameters": {"theta_deg": 30.0, "slit": {"width": 0.25, "count": 1}},
+        "derived": {"timestep": TIMESTEP, "barrier": {"reference_point": [1.0, 1.05, 0.0]}},
+        "tags": ["fixture", "io"],
+    }
+    (root / "case.json").write_text(json.dumps(case, indent=2))
+    return root
+
+
+def run_case(root: Path) -> Path:
+    """Run LIGGGHTS on the deck written by :func:`write_case` (fails loudly if it does not)."""
+    proc = subprocess.run([LIGGGHTS, "-in", "in.slitflow", "-log", "log.liggghts"], cwd=root,
+                          capture_output=True, text=True, timeout=300)
+    if proc.returncode != 0 or "ERROR" in proc.stdout:
+        raise RuntimeError(f"LIGGGHTS failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-2000:]}")
+    return root
+
+
+@pytest.fixture(scope="session")
+def liggghts_case(tmp_path_factory) -> Path:
+    """Case folder with real LIGGGHTS output (see module docstring). Skips without LIGGGHTS."""
+    if LIGGGHTS is None:
+        pytest.skip("liggghts binary not found")
+    return run_case(write_case(tmp_path_factory.mktemp("io_case")))
