@@ -72,6 +72,8 @@ def environment(root: Path | None = None, extra: tuple[Path, ...] = ()) -> jinja
 def _finalize(value: Any) -> Any:
     """Every ``{{ }}`` output passes here: numbers are rendered by :func:`num`, strings must be
     deck words unless they were produced by a filter (already a checked str subclass)."""
+    if isinstance(value, jinja2.Undefined):
+        return str(value)  # StrictUndefined raises here, naming the missing variable
     if isinstance(value, _Checked):
         return str(value)
     if isinstance(value, bool):

@@ -42,7 +42,7 @@ class Field:
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         if self.lo is None and self.hi is None:
-            return {"bool": "true or false", "str": "a name"}.get(self.kind, "any value")
+            return {"bool": "true or false", "str": "any text"}.get(self.kind, "any value")
         lo = "-inf" if self.lo is None else f"{self.lo:g}"
         hi = "inf" if self.hi is None else f"{self.hi:g}"
         left = "(" if (self.lo_open or self.lo is None) else "["

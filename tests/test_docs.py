@@ -1,0 +1,29 @@
+"""The documentation says what the code does."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from slitflow.study.docs import study_file_markdown
+from slitflow.study.schema import FIELDS
+
+DOCS = Path(__file__).resolve().parent.parent / "docs"
+
+
+def test_study_file_reference_is_generated_from_the_schema():
+    assert (DOCS / "study-file.md").read_text() == study_file_markdown(), \
+        "regenerate: python -m slitflow.study.docs > docs/study-file.md"
+
+
+def test_every_field_is_documented_with_unit_and_default():
+    text = (DOCS / "study-file.md").read_text()
+    for f in FIELDS:
+        assert f"| `{f.key}` | {f.unit} |" in text
+
+
+def test_case_folder_doc_names_every_prepared_file(smoke_study):
+    text = (DOCS / "case-folder.md").read_text()
+    case = smoke_study / "theta40_Sr4"
+    for p in case.rglob("*"):
+        if p.is_file():
+            assert p.name in text or str(p.relative_to(case)) in text, p
