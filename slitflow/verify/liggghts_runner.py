@@ -33,7 +33,7 @@ def liggghts_available() -> bool:
 def deck_text(scn: Scenario) -> str:
     s = scn.settings
     context = {
-        "name": scn.name,
+        "name": "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in scn.name),
         "box": list(scn.box),
         "skin": scn.neighbor_skin,
         "contact": {"models": trusted(s.models), "keywords": trusted(s.keywords),
