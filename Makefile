@@ -35,7 +35,7 @@ demo: deps
 	$(VENV)/bin/slitflow prepare --preset demo --out runs/demo --check
 
 test: deps
-	$(VENV)/bin/ruff check slitflow tests benchmarks
+	$(VENV)/bin/ruff check .
 	$(VENV)/bin/pytest -q -ra
 
 clean:
