@@ -1,0 +1,310 @@
+"""Run one case folder with LIGGGHTS and leave it ``done``, ``failed`` or resumable ``pending``.
+
+This is the per-case logic shared by every backend: the local pool (:mod:`.local`) calls
+:func:`run_case` from worker threads, a Slurm array task will call it as
+``python -m slitflow.runner.case_runner CASE_DIR``. Everything it knows is on disk in the case
+folder (``case.json``, restart files, ``restart/book.txt``, ``status.json``), so any process on
+any host can pick a case up where the last one stopped.
+
+LIGGGHTS runs in its own session (process group): stopping a case kills the whole group, so
+``mpirun`` and its ranks go too, and no orphan is left behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import queue
+import re
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from slitflow import liggghts
+from slitflow.case import DECK, RESUME_DECK
+from slitflow.runner import resume
+from slitflow.runner.status import new_status, now, read_status, write_status
+
+LOG = "log.liggghts"
+RUN_LOG = "run.log"
+TERM_GRACE = 5.0  # s between SIGTERM and SIGKILL of the LIGGGHTS process group
+
+ProgressCb = Callable[[dict], None]
+_RESTART_READ = re.compile(r"restart file|read_restart|Invalid flag", re.IGNORECASE)
+
+
+class Thermo:
+    """Parses LIGGGHTS thermo lines (``thermo_style custom step time atoms ...``) into progress:
+    step reached, atoms, kinetic energy, steps per second over this attempt."""
+
+    def __init__(self, start_step: int, target: int, dt: float):
+        self.cols: list[str] | None = None
+        self.start_step, self.target, self.dt = start_step, target, dt
+        self.t0 = time.monotonic()
+        self.step, self.atoms, self.ke = start_step, None, None
+        self.rate = 0.0
+
+    def feed(self, line: str) -> bool:
+        parts = line.split()
+        if not parts:
+            return False
+        if parts[0] == "Step":
+            self.cols = [p.lower() for p in parts]
+            return False
+        if self.cols is None or len(parts) != len(self.cols):
+            if not parts[0].isdigit():
+                self.cols = None if parts[0] in ("Loop", "ERROR") else self.cols
+            return False
+        try:
+            vals = [float(p) for p in parts]
+        except ValueError:
+            self.cols = None
+            return False
+        row = dict(zip(self.cols, vals, strict=True))
+        self.step = int(row.get("step", self.step))
+        self.atoms = int(row["atoms"]) if "atoms" in row else self.atoms
+        for key in ("ke_grain", "c_ke_grains"):
+            if key in row:
+                self.ke = row[key]
+        elapsed = time.monotonic() - self.t0
+        if elapsed > 0 and self.step > self.start_step:
+            self.rate = (self.step - self.start_step) / elapsed
+        return True
+
+    def snapshot(self) -> dict:
+        left = max(0, self.target - self.step)
+        return {"step": self.step, "target_step": self.target, "sim_time": self.step * self.dt,
+                "target_time": self.target * self.dt, "atoms": self.atoms, "ke": self.ke,
+                "steps_per_s": self.rate, "eta_s": (left / self.rate) if self.rate else None}
+
+
+def _classify(error: str | None, text: str) -> str:
+    blob = (error or "") + "\n" + text[-20000:]
+    if re.search(r"lost atoms", blob, re.IGNORECASE):
+        return "lost_atoms"
+    if re.search(r"\bnan\b|non-numeric|inf\b", error or "", re.IGNORECASE) or re.search(
+            r"^\s*\d+\s.*\b-?nan\b", text[-20000:], re.IGNORECASE | re.MULTILINE):
+        return "nan"
+    return "liggghts_error"
+
+
+def kill_group(proc: subprocess.Popen, grace: float = TERM_GRACE) -> None:
+    """SIGTERM the child's process group, then SIGKILL it if it has not gone after ``grace``."""
+    if proc.poll() is not None:
+        return
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+    except ProcessLookupError:
+        return
+    try:
+        proc.wait(grace)
+    except subprocess.TimeoutExpired:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait()
+
+
+def _reader(stream, q: queue.Queue) -> None:
+    for line in iter(stream.readline, ""):
+        q.put(line)
+    q.put(None)
+
+
+def _attempt(case_dir: Path, variables: dict, deck: str, np: int, thermo: Thermo,
+             deadline: float | None, stop: threading.Event, progress_cb: ProgressCb | None,
+             status: dict, log) -> tuple[int | None, str, str | None]:
+    """One LIGGGHTS process. Returns (exit code or None, captured output, interruption)."""
+    cmd = liggghts.command(deck, LOG, variables, np=np)
+    log.write(f"# {now()} slitflow: {' '.join(cmd)}\n")
+    log.flush()
+    proc = subprocess.Popen(cmd, cwd=case_dir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            stdin=subprocess.DEVNULL, text=True, errors="replace",
+                            start_new_session=True, bufsize=1)
+    status["pid"] = proc.pid
+    write_status(case_dir, status)
+    q: queue.Queue = queue.Queue()
+    threading.Thread(target=_reader, args=(proc.stdout, q), daemon=True).start()
+    out: list[str] = []
+    why = None
+    last_cb = 0.0
+    try:
+        while True:
+            try:
+                line = q.get(timeout=0.2)
+            except queue.Empty:
+                line = ""
+            if line is None:
+                break
+            if line:
+                out.append(line)
+                log.write(line)
+                if thermo.feed(line) and progress_cb and time.monotonic() - last_cb > 0.5:
+                    last_cb = time.monotonic()
+                    progress_cb(dict(thermo.snapshot(), id=status["id"], state="running"))
+            if stop.is_set():
+                why = "interrupted"
+            elif deadline is not None and time.monotonic() > deadline:
+                why = "timeout"
+            if why:
+                kill_group(proc)
+                break
+    finally:
+        if proc.poll() is None and why is None:
+            kill_group(proc)  # an exception in the supervisor: never leave LIGGGHTS running
+        proc.wait()
+        log.flush()
+    return proc.returncode, "".join(out), why
+
+
+def _case_info(case_dir: Path) -> dict:
+    try:
+        manifest = json.loads((case_dir / "case.json").read_text())
+        d = manifest["derived"]
+        run = manifest["parameters"]["run"]
+        return {"id": manifest["id"], "dt": float(d["timestep"]), "steps": d["steps"],
+                "halt_ke": float(run["halt_ke"])}
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise FileNotFoundError(f"{case_dir}: no readable case.json ({exc})") from exc
+
+
+def run_case(case_dir: Path | str, np: int = 1, timeout: float | None = None,
+             progress_cb: ProgressCb | None = None, stop: threading.Event | None = None,
+             fresh: bool = False) -> dict:
+    """Run (or resume) one case to its halt, and return its final status.
+
+    ``stop`` (set from a signal handler) kills LIGGGHTS and leaves the case ``pending`` with
+    reason ``interrupted``; the next call resumes it. ``timeout`` is this call's wall-time limit
+    in seconds (the case is then ``failed``/``timeout``, resumable with ``--retry-failed``).
+    ``fresh`` discards any earlier output and starts from the packing.
+    """
+    case_dir = Path(case_dir).resolve()
+    info = _case_info(case_dir)
+    stop = stop or threading.Event()
+    target, dt, chunk = info["steps"]["end"], info["dt"], info["steps"]["chunk"]
+    status = read_status(case_dir) or new_status(info["id"])
+    if fresh:
+        status = new_status(info["id"])
+    t_start = time.monotonic()
+    deadline = t_start + timeout if timeout else None
+    status.update(state="running", reason=None, error=None, exit_code=None, started=now(),
+                  finished=None, target_step=target, np=np, host=socket.gethostname())
+    write_status(case_dir, status)
+
+    points = [] if fresh else resume.resume_points(case_dir)
+    if not points:
+        resume.clean_outputs(case_dir)
+    with open(case_dir / RUN_LOG, "a") as log:
+        while True:
+            point = points[0] if points else None
+            if point is None:
+                deck, variables, start = DECK, {}, 0
+            else:
+                resume.truncate_to(case_dir, point)
+                quiet = resume.halt_clock(point, chunk, info["halt_ke"])
+                deck, start = RESUME_DECK, point.step
+                variables = {"restart_file": point.path.relative_to(case_dir).as_posix(),
+                             "passed_mass0": repr(point.passed_mass),
+                             "passed_count0": str(point.passed_count),
+                             "quiet0": repr(quiet * dt)}
+            if np > 1:
+                variables["py"] = str(np)
+            old_log = case_dir / LOG
+            if old_log.exists():
+                n = len(list(case_dir.glob(LOG + ".*"))) + 1
+                old_log.rename(case_dir / f"{LOG}.{n}")
+            thermo = Thermo(start, target, dt)
+            attempt = {"started": now(), "mode": "resume" if point else "fresh",
+                       "from_step": start, "np": np, "host": socket.gethostname()}
+            t0 = time.monotonic()
+            rc, out, why = _attempt(case_dir, variables, deck, np, thermo, deadline, stop,
+                                    progress_cb, status, log)
+            text = out + "\n" + liggghts.read_text(case_dir / LOG)
+            error = liggghts.first_error(out) or liggghts.first_error(text)
+            halt = liggghts.halt_line(out)
+            attempt.update(finished=now(), wall_time_s=round(time.monotonic() - t0, 3),
+                           exit_code=rc, to_step=thermo.step)
+            status.pop("pid", None)
+            if point is not None:
+                status["restarts"] = status.get("restarts", 0) + 1
+            # a restart file LIGGGHTS cannot read (truncated by a kill): fall back to the
+            # previous one, and to a fresh start when none is left
+            if (why is None and halt is None and point is not None and thermo.step <= start
+                    and error and _RESTART_READ.search(error)):
+                attempt.update(result="bad_restart", error=error)
+                status["attempts"].append(attempt)
+                log.write(f"# slitflow: cannot read {point.path.name}, using an earlier one\n")
+                point.path.rename(point.path.with_suffix(".bin.bad"))
+                points = points[1:]
+                if not points:
+                    resume.clean_outputs(case_dir)
+                continue
+            break
+
+    status["wall_time_s"] = round(status.get("wall_time_s", 0.0) + time.monotonic() - t_start, 3)
+    status.update(finished=now(), exit_code=rc, step=thermo.step, sim_time=thermo.step * dt)
+    if why == "interrupted":
+        status.update(state="pending", reason="interrupted")
+    elif why == "timeout":
+        status.update(state="failed", reason="timeout",
+                      error=f"wall-time limit of {timeout:g} s reached")
+    elif rc == 0 and halt is not None and error is None:
+        resume.tidy_headers(case_dir)
+        status.update(state="done", reason=halt["reason"], step=halt["step"],
+                      sim_time=halt["time"])
+    else:
+        status["state"] = "failed"
+        if error:
+            status.update(reason=_classify(error, out), error=error)
+        elif rc is not None and rc < 0:
+            status.update(reason="killed", error=f"liggghts killed by signal {-rc}")
+        else:
+            status.update(reason="liggghts_error",
+                          error=f"liggghts exited with code {rc} without SLITFLOW_HALT")
+    attempt.update(result=status["state"], reason=status["reason"])
+    status["attempts"].append(attempt)
+    write_status(case_dir, status)
+    if progress_cb:
+        progress_cb(dict(thermo.snapshot(), id=status["id"], state=status["state"],
+                         reason=status["reason"]))
+    return status
+
+
+def install_stop_handlers(stop: threading.Event) -> None:
+    """SIGTERM/SIGINT/SIGHUP set ``stop`` instead of killing the supervisor outright, so that
+    it can stop LIGGGHTS and record the case as interrupted."""
+    def handler(signum, _frame):
+        stop.set()
+    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+        signal.signal(sig, handler)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("case_dir", type=Path, help="case folder (holds case.json)")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks (default 1)")
+    p.add_argument("--timeout", type=float, default=None, help="wall-time limit [s]")
+    p.add_argument("--fresh", action="store_true", help="discard earlier output")
+
+
+def main_args(args: argparse.Namespace) -> int:
+    """Standalone run of one case; exit 0 done, 1 failed, 3 interrupted (resumable)."""
+    stop = threading.Event()
+    install_stop_handlers(stop)
+    st = run_case(args.case_dir, np=args.np, timeout=args.timeout, stop=stop, fresh=args.fresh)
+    print(f"{st['id']}: {st['state']} ({st['reason']})"
+          + (f": {st['error']}" if st.get("error") else ""))
+    return {"done": 0, "failed": 1}.get(st["state"], 3)
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(prog="python -m slitflow.runner.case_runner",
+                                     description="Run or resume one slitflow case.")
+    add_arguments(parser)
+    sys.exit(main_args(parser.parse_args()))

@@ -1,0 +1,64 @@
+"""A case's ``status.json``: the one machine-readable record of where its run stands.
+
+Every writer replaces the file atomically (temp file in the same folder + ``os.replace``), so a
+reader (``slitflow status``, the Slurm backend, a report) never sees half a file, even when the
+runner is killed mid-write.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import tempfile
+from datetime import UTC, datetime
+from pathlib import Path
+
+STATUS = "status.json"
+STATES = ("pending", "running", "done", "failed")
+
+
+def now() -> str:
+    """ISO 8601 UTC timestamp, seconds resolution."""
+    return datetime.now(UTC).replace(microsecond=0).isoformat()
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` so that the file is always either the old or the new one."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def new_status(case_id: str) -> dict:
+    """The status of a case that has never run."""
+    return {
+        "id": case_id, "state": "pending", "reason": None, "started": None, "finished": None,
+        "wall_time_s": 0.0, "exit_code": None, "error": None, "sim_time": 0.0, "step": 0,
+        "target_step": None, "restarts": 0, "np": 1, "host": socket.gethostname(),
+        "attempts": [],
+    }
+
+
+def read_status(case_dir: Path) -> dict | None:
+    """The case's status, or None when it has none (never run) or it is unreadable."""
+    try:
+        data = json.loads((Path(case_dir) / STATUS).read_text())
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) and data.get("state") in STATES else None
+
+
+def write_status(case_dir: Path, status: dict) -> None:
+    atomic_write_text(Path(case_dir) / STATUS, json.dumps(status, indent=2) + "\n")
