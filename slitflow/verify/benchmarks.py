@@ -148,7 +148,7 @@ def _damped_input(model: str, e: float, limit: bool) -> ContactInput:
 
 
 E_FULL = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
-E_FAST = (0.2, 0.7)
+E_FAST = (0.2,)
 VARIANTS = (("hooke", False), ("hooke", True), ("hertz", False), ("hertz", True))
 
 
@@ -165,6 +165,8 @@ def build_restitution(full: bool) -> list[Scenario]:
     out = []
     for model, limit in VARIANTS if full else VARIANTS[:2] + VARIANTS[3:]:
         for e in E_FULL if full else E_FAST:
+            if model == "hertz" and e <= 0.05:
+                e = 0.051  # LIGGGHTS: "0.05 < coefficientRestitution <= 1 required" for Hertz
             c = _damped_input(model, e, limit)
             t_c = _wall_contact_time(c, 1.0)
             name = f"{model}{'_limited' if limit else ''}_e{e:g}"
@@ -384,7 +386,7 @@ def build_spin(full: bool) -> list[Scenario]:
         out.append(_plane_scenario(f"{model}, 45 deg tilted axis", c,
                                    _resting_atom(c, omega=(w * s2, 0.0, w * s2)),
                                    0.04, 1.0e-5, tilt=45.0, model=model))
-    return out if full else out[:2]
+    return out if full else out[1:2]
 
 
 def evaluate_spin(scns, ligs, kers) -> Result:

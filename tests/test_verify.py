@@ -1,0 +1,98 @@
+"""The fast subset of ``slitflow verify``: real LIGGGHTS against the kernel and theory."""
+
+from __future__ import annotations
+
+import csv
+import math
+import shutil
+
+import pytest
+
+from slitflow.verify import compare
+from slitflow.verify.benchmarks import BENCHMARKS
+from slitflow.verify.cli import run
+from slitflow.verify.liggghts_runner import deck_text, liggghts_available
+from slitflow.verify.runner import run_benchmark
+
+pytestmark = [pytest.mark.liggghts,
+              pytest.mark.skipif(not liggghts_available() or shutil.which("liggghts") is None,
+                                 reason="LIGGGHTS binary not installed")]
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    work = tmp_path_factory.mktemp("verify")
+    names = ("hertz_pw", "paper_linear", "restitution", "oblique", "spin", "rolling")
+    return {n: run_benchmark(BENCHMARKS[n], False, work) for n in names}
+
+
+def _rows(results, name):
+    return {r.quantity: r for r in results[name].rows}
+
+
+def test_deck_uses_the_study_contact_partial():
+    scn = BENCHMARKS["paper_linear"].build(False)[0]
+    text = deck_text(scn)
+    assert "pair_style gran model hooke/stiffness tangential history" in text
+    assert "fix prop_gamman all property/global gamman peratomtypepair 2" in text
+
+
+def test_every_fast_check_passes(results):
+    failed = [(r.benchmark, r.quantity, r.liggghts, r.kernel, r.theory)
+              for res in results.values() for r in res.rows if not r.passed]
+    assert not failed
+
+
+def test_kernel_reproduces_liggghts_closely(results):
+    for res in results.values():
+        for r in res.rows:
+            assert r.err_kernel_liggghts < compare.CROSS_TOLERANCE, r.quantity
+
+
+def test_hertz_plane_impact_against_theory(results):
+    rows = _rows(results, "hertz_pw")
+    for q in ("max_overlap (aluminium)", "max_force (aluminium)", "contact_time (aluminium)"):
+        assert rows[q].err_liggghts < 0.01
+
+
+def test_paper_restitution_and_force_limit(results):
+    rows = _rows(results, "paper_linear")
+    assert rows["restitution (particle-wall)"].liggghts == pytest.approx(0.2, rel=0.01)
+    lim = _rows(results, "restitution")["e_out (hooke, limitForce, e_in = 0.2)"]
+    assert lim.theory == pytest.approx(0.3249, abs=1e-4)
+    assert lim.liggghts == pytest.approx(lim.theory, rel=0.01)
+
+
+def test_oblique_sliding_regime(results):
+    r = _rows(results, "oblique")["tangential_restitution (65 deg)"]
+    assert math.isfinite(r.tolerance) and r.err_liggghts < 0.01
+
+
+def test_rolling_deceleration_is_five_sevenths_mu_r_g(results):
+    r = _rows(results, "rolling")["deceleration (cdt)"]
+    assert r.theory == pytest.approx(5 / 7 * 0.1356 * 9.81)
+    assert r.liggghts == pytest.approx(r.theory, rel=0.01)
+
+
+def test_cli_writes_csv_markdown_and_figure(tmp_path):
+    class Args:
+        only = ["hertz_pw"]
+        out = tmp_path
+        full = False
+
+    code = run(Args())
+    assert code == 0
+    with open(tmp_path / "verify.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert set(compare.COLUMNS) <= set(rows[0])
+    assert all(r["passed"] == "True" for r in rows)
+    assert (tmp_path / "verify.md").read_text().count("| hertz_pw |") == len(rows)
+    assert (tmp_path / "force_overlap.png").stat().st_size > 1000
+
+
+def test_failing_row_is_reported():
+    r = compare.Row("x", "q", "-", 1.0, 1.02, 1.02)
+    assert not r.passed
+    r = compare.Row("x", "q", "-", 1.0, 1.0, 1.01, tolerance=math.nan)
+    assert not r.passed
+    assert compare.Row("x", "q", "-", 1.0, 1.02, 1.02, tolerance=math.nan).passed
