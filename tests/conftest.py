@@ -45,3 +45,50 @@ def smoke_copy(smoke_study, tmp_path) -> Path:
     dst = tmp_path / "smoke"
     shutil.copytree(smoke_study, dst)
     return dst
+
+
+@pytest.fixture(scope="session")
+def smoke_ran(smoke_study, has_liggghts, tmp_path_factory) -> Path:
+    """A copy of the smoke study with both cases run by bare ``liggghts`` (read-only: copy it).
+
+    No runner, so there is no status.json; the report reads the deck's SLITFLOW_HALT line.
+    """
+    dst = tmp_path_factory.mktemp("smoke_ran") / "smoke"
+    shutil.copytree(smoke_study, dst)
+    for case in sorted(p for p in dst.iterdir() if (p / "in.slitflow").exists()):
+        with open(case / "out.txt", "w") as out:
+            res = subprocess.run([has_liggghts, "-in", "in.slitflow", "-echo", "none"],
+                                 cwd=case, stdout=out, stderr=subprocess.STDOUT, timeout=300)
+        assert res.returncode == 0, (case / "out.txt").read_text()[-2000:]
+    return dst
+
+
+# ---- runner tests (slitflow run) ------------------------------------------------------------
+
+LONG_SMOKE_TOML = """preset = "smoke"
+[study]
+name = "smokelong"
+[run]
+end_time = 3.0
+halt_time = 0.0
+"""
+
+
+@pytest.fixture(scope="session")
+def long_smoke_study(tmp_path_factory) -> Path:
+    """Smoke with a 3 s fixed duration (15 restart files, a few seconds of wall time): long
+    enough to kill, interrupt or time out a case in the middle of its run. Read-only."""
+    base = tmp_path_factory.mktemp("smokelong")
+    toml = base / "smokelong.toml"
+    toml.write_text(LONG_SMOKE_TOML)
+    out = base / "smokelong"
+    res = slitflow_cli("prepare", str(toml), "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    return out
+
+
+@pytest.fixture
+def long_smoke_copy(long_smoke_study, tmp_path) -> Path:
+    dst = tmp_path / "smokelong"
+    shutil.copytree(long_smoke_study, dst)
+    return dst

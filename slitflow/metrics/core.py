@@ -1,0 +1,281 @@
+"""Pure metric functions (paper Section 3) on arrays: no files, so each has a known-answer test.
+
+Why pure: the definitions are where the paper is vague and where a reviewer will look; keeping
+them free of I/O lets ``tests/test_metrics.py`` pin each one with a synthetic series or frame set
+whose answer is known by construction. :mod:`slitflow.metrics.case` feeds them real output.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from slitflow.metrics.config import DEFAULT, MetricsConfig
+
+G = 9.81
+
+
+# --------------------------------------------------------------------------- forces
+
+
+def first_arrival(t: np.ndarray, f: np.ndarray, threshold: float = 0.0) -> float:
+    """t0: time of the first sample whose force magnitude exceeds ``threshold`` (Sec. 3).
+
+    ``f`` is ``(n,)`` or ``(n, 3)``; the magnitude is used so that a grain touching the barrier
+    from any direction counts as arrival. NaN when the force never rises above the threshold.
+    """
+    t = np.asarray(t, float)
+    f = np.asarray(f, float)
+    mag = np.abs(f) if f.ndim == 1 else np.linalg.norm(f, axis=1)
+    hit = np.flatnonzero(mag > threshold)
+    return float(t[hit[0]]) if hit.size else math.nan
+
+
+def moving_average(t: np.ndarray, y: np.ndarray, window: float) -> np.ndarray:
+    """Centred boxcar average over ``window`` seconds (odd number of samples, >= 1).
+
+    Why: the raw peak of a DEM contact force depends on the sampling interval (a single grain
+    impact lasts a few ms); the peak of the average over a fixed physical window does not.
+    Edges use the samples available (no zero padding, which would bias the ends down).
+    """
+    t = np.asarray(t, float)
+    y = np.asarray(y, float)
+    if y.size < 2 or window <= 0:
+        return y.copy()
+    dt = float(np.median(np.diff(t)))
+    n = max(1, int(round(window / dt)))
+    if n % 2 == 0:
+        n += 1
+    if n == 1:
+        return y.copy()
+    k = np.ones(n)
+    num = np.convolve(y, k, mode="same")
+    den = np.convolve(np.ones_like(y), k, mode="same")
+    return num / den
+
+
+@dataclass
+class ForceMetrics:
+    t0: float
+    F_max_N: float
+    t_peak: float
+    t_lag: float
+    F_max_N_ma: float
+    t_peak_ma: float
+    t_lag_ma: float
+    M_max_x: float
+    M_max_over: float
+    F_st_N: float
+
+    @property
+    def F_over_Fst(self) -> float:
+        return self.F_max_N / self.F_st_N if self.F_st_N > 0 else math.nan
+
+
+def force_metrics(t: np.ndarray, fx: np.ndarray, fy: np.ndarray, fz: np.ndarray,
+                  mx: np.ndarray, my: np.ndarray, cfg: MetricsConfig = DEFAULT
+                  ) -> ForceMetrics:
+    """F_max^N, t_lag, M_max^x, the overturning moment and F_st^N from the barrier series.
+
+    * The barrier normal is x (the barrier is orthogonal to the bed and the flow, Sec. 2.2), so
+      F^N = fx; F_max^N is its maximum, t_lag = t(F_max^N) - t0 (Fig. 7).
+    * M_max^x = max |mx| (torque about the reference point, the centre of the barrier's base
+      line); the overturning moment about the base line (the y axis) is max |my|.
+    * F_st^N = mean fx over the last ``cfg.static_window`` seconds (the mass has halted there
+      when the run ended on the quiescence criterion).
+    """
+    t = np.asarray(t, float)
+    fx = np.asarray(fx, float)
+    t0 = first_arrival(t, np.column_stack([fx, fy, fz]), cfg.force_threshold)
+    if t.size == 0:
+        nan = math.nan
+        return ForceMetrics(nan, nan, nan, nan, nan, nan, nan, nan, nan, nan)
+    i = int(np.argmax(fx))
+    ma = moving_average(t, fx, cfg.ma_window)
+    j = int(np.argmax(ma))
+    tail = t >= t[-1] - cfg.static_window
+    return ForceMetrics(
+        t0=t0, F_max_N=float(fx[i]), t_peak=float(t[i]), t_lag=float(t[i] - t0),
+        F_max_N_ma=float(ma[j]), t_peak_ma=float(t[j]), t_lag_ma=float(t[j] - t0),
+        M_max_x=float(np.max(np.abs(mx))), M_max_over=float(np.max(np.abs(my))),
+        F_st_N=float(np.mean(fx[tail])))
+
+
+# --------------------------------------------------------------------------- arch
+
+
+@dataclass
+class SlitGeometry:
+    """The slit volume of Sec. 3: slits in y, an x window around the barrier, 0 <= z <= H_bar."""
+
+    barrier_x: float
+    thickness: float
+    height: float
+    slits: Sequence[Sequence[float]]
+    diameter: float
+
+    def window(self, cfg: MetricsConfig) -> tuple[float, float]:
+        return (self.barrier_x - cfg.window_up_D * self.diameter,
+                self.barrier_x + self.thickness + cfg.window_down_D * self.diameter)
+
+
+def interval_state(x, y, z, ke, geom: SlitGeometry, cfg: MetricsConfig = DEFAULT
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per height interval of one frame: (grain count, summed KE [J], halted flag).
+
+    A grain belongs to the slit volume when its centre is inside any slit's y range, inside the
+    x window and 0 <= z <= H_bar; its interval is ``floor(z / (H_bar / n))`` (the top edge goes
+    to the last interval). Halted = occupied and KE sum < ``cfg.ke_threshold`` (Sec. 3).
+    """
+    n = cfg.n_intervals
+    x, y, z, ke = (np.asarray(a, float) for a in (x, y, z, ke))
+    xlo, xhi = geom.window(cfg)
+    iny = np.zeros(x.shape, bool)
+    for lo, hi in geom.slits:
+        iny |= (y >= lo) & (y <= hi)
+    sel = iny & (x >= xlo) & (x <= xhi) & (z >= 0) & (z <= geom.height)
+    k = np.minimum((z[sel] / (geom.height / n)).astype(int), n - 1)
+    count = np.bincount(k, minlength=n)
+    kesum = np.bincount(k, weights=ke[sel], minlength=n)
+    halted = (count > 0) & (kesum < cfg.ke_threshold)
+    return count, kesum, halted
+
+
+@dataclass
+class ArchResult:
+    """Arch metric of one case. ``t_stop[k]`` is NaN for an interval not halted at the end."""
+
+    centre_over_H: np.ndarray
+    t_stop: np.ndarray
+    t_stop_minus_t0: np.ndarray
+    halted_end: np.ndarray
+    arch_height_over_Hbar: float
+    halted_history: np.ndarray = field(repr=False)  # (frames, n) bool
+    times: np.ndarray = field(repr=False)
+
+
+def arch_from_history(times: np.ndarray, halted: np.ndarray, t0: float,
+                      cfg: MetricsConfig = DEFAULT) -> ArchResult:
+    """t_stop per interval: the first frame from which the interval stays halted to the end.
+
+    Arch height: the top edge of the halted, occupied intervals at the last frame, stacked
+    contiguously from the bed (``cfg.arch_contiguous``) or the highest one; 0 when none.
+    Expressed over H_bar, so interval k (0-based) has centre (k + 0.5)/n and top (k + 1)/n.
+    """
+    times = np.asarray(times, float)
+    halted = np.asarray(halted, bool).reshape(len(times), cfg.n_intervals)
+    n = cfg.n_intervals
+    centre = (np.arange(n) + 0.5) / n
+    t_stop = np.full(n, math.nan)
+    if len(times):
+        end = halted[-1]
+        for k in np.flatnonzero(end):
+            notk = np.flatnonzero(~halted[:, k])
+            first = notk[-1] + 1 if notk.size else 0
+            t_stop[k] = times[first]
+    else:
+        end = np.zeros(n, bool)
+    if cfg.arch_contiguous:
+        top = 0
+        while top < n and end[top]:
+            top += 1
+    else:
+        idx = np.flatnonzero(end)
+        top = int(idx[-1]) + 1 if idx.size else 0
+    return ArchResult(centre, t_stop, t_stop - t0, end.copy(), top / n, halted, times)
+
+
+# --------------------------------------------------------------------------- approach flow
+
+
+@dataclass
+class ApproachFlow:
+    """Flow at an upstream gauge just before impact (beyond the paper; designers use Fr)."""
+
+    time: float = math.nan
+    depth: float = math.nan
+    gauge_velocity: float = math.nan
+    front_velocity: float = math.nan
+    froude: float = math.nan
+
+
+def approach_from_frame(x, z, vx, radius, *, barrier_x: float, diameter: float, slope_deg: float,
+                        cfg: MetricsConfig = DEFAULT) -> ApproachFlow:
+    """Depth, velocities and Froude number from one frame taken before the first arrival.
+
+    * gauge section: |x - x_g| <= ``gauge_half_length_D`` D, x_g = barrier_x -
+      ``gauge_upstream_D`` D; depth h = max(z + r) of its grains (bed at z = 0), gauge velocity
+      = their mean vx;
+    * front velocity: mean vx of the grains within ``front_band_D`` D of the foremost grain
+      that is still upstream of the barrier;
+    * Fr = v_front / sqrt(g h cos(theta)).
+    """
+    x, z, vx, radius = (np.asarray(a, float) for a in (x, z, vx, radius))
+    out = ApproachFlow()
+    up = x < barrier_x
+    if not up.any():
+        return out
+    xg = barrier_x - cfg.gauge_upstream_D * diameter
+    sec = up & (np.abs(x - xg) <= cfg.gauge_half_length_D * diameter)
+    if sec.any():
+        out.depth = float(np.max(z[sec] + radius[sec]))
+        out.gauge_velocity = float(np.mean(vx[sec]))
+    xf = float(np.max(x[up]))
+    band = up & (x >= xf - cfg.front_band_D * diameter)
+    out.front_velocity = float(np.mean(vx[band]))
+    if out.depth > 0:
+        out.froude = out.front_velocity / math.sqrt(G * out.depth
+                                                    * math.cos(math.radians(slope_deg)))
+    return out
+
+
+# --------------------------------------------------------------------------- clogging, stats
+
+
+def is_jammed(t: np.ndarray, passed_mass: np.ndarray, grain_mass: float,
+              arch_height_over_Hbar: float, cfg: MetricsConfig = DEFAULT) -> bool:
+    """Permanently jammed: passed mass grows by less than ``clog_tolerance_grains`` grains over
+    the final ``clog_window`` seconds and (if ``clog_requires_arch``) an arch stands at the end.
+    """
+    t = np.asarray(t, float)
+    pm = np.asarray(passed_mass, float)
+    if t.size == 0:
+        return False
+    tail = t >= t[-1] - cfg.clog_window
+    growth = float(pm[-1] - pm[tail][0])
+    stopped = growth < cfg.clog_tolerance_grains * grain_mass
+    if cfg.clog_requires_arch:
+        return bool(stopped and arch_height_over_Hbar > 0)
+    return bool(stopped)
+
+
+def _z_of(confidence: float) -> float:
+    """Two-sided normal quantile (inverse error function by bisection; no scipy needed)."""
+    p = 1 - (1 - confidence) / 2
+    lo, hi = 0.0, 10.0
+    for _ in range(100):
+        mid = (lo + hi) / 2
+        if 0.5 * (1 + math.erf(mid / math.sqrt(2))) < p:
+            lo = mid
+        else:
+            hi = mid
+    return (lo + hi) / 2
+
+
+def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float, float]:
+    """(p_hat, low, high): Wilson score interval of a binomial proportion k/n.
+
+    Why Wilson: with a handful of replicates (n = 3-10) and p near 0 or 1 the normal (Wald)
+    interval collapses to zero width or leaves [0, 1]; Wilson's does neither.
+    """
+    if n <= 0:
+        return math.nan, math.nan, math.nan
+    z = _z_of(confidence)
+    p = k / n
+    den = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return p, max(0.0, centre - half), min(1.0, centre + half)
