@@ -7,15 +7,24 @@ VENV    ?= .venv
 PYTHON  ?= python3
 SUDO    := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT     := DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends
-# Debian packages the tests use: LIGGGHTS itself, MPI for --np, stdbuf (coreutils).
+# Debian packages slitflow uses: LIGGGHTS itself and MPI for --np.
 DEB_PKGS := liggghts openmpi-bin
+# and those only the tests use: ParaView (pvpython) opening our .pvd under a virtual X server,
+# and a single-node Slurm cluster for the cluster backend's integration test.
+TEST_DEB_PKGS := python3-paraview xvfb xauth slurm-wlm munge
 
-.PHONY: demo test deps debs venv clean
+.PHONY: demo test deps debs test-debs install-debs venv clean
 
 deps: debs venv
 
 debs:
-	@missing=""; for p in $(DEB_PKGS); do \
+	@$(MAKE) --no-print-directory install-debs PKGS="$(DEB_PKGS)"
+
+test-debs:
+	@$(MAKE) --no-print-directory install-debs PKGS="$(TEST_DEB_PKGS)"
+
+install-debs:
+	@missing=""; for p in $(PKGS); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
@@ -34,7 +43,7 @@ $(VENV)/.installed: pyproject.toml
 demo: deps
 	$(VENV)/bin/slitflow prepare --preset demo --out runs/demo --check
 
-test: deps
+test: deps test-debs
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/pytest -q -ra
 
