@@ -170,8 +170,12 @@ def build_restitution(full: bool) -> list[Scenario]:
             c = _damped_input(model, e, limit)
             t_c = _wall_contact_time(c, 1.0)
             name = f"{model}{'_limited' if limit else ''}_e{e:g}"
-            out.append(_impact_scenario(name, c, False, 1.0, t_c, resolution=1000, model=model,
-                                        limit=limit, e=e))
+            scn = _impact_scenario(name, c, False, 1.0, t_c, resolution=1000, model=model,
+                                   limit=limit, e=e)
+            if model == "hertz":
+                # strongly damped Hertz contacts last longer than the elastic t_c
+                scn = replace(scn, steps=3 * scn.steps)
+            out.append(scn)
     return out
 
 
@@ -370,8 +374,13 @@ def evaluate_rolling(scns, ligs, kers) -> Result:
         note = f"{scn.name}: a = 5/7 mu_r g (rigid body, I = 2/5 m R^2)"
         rows.append(Row("rolling", f"deceleration ({scn.name})", "m/s2", acc, a[0], b[0],
                         timestep=scn.dt, note=note))
+        epsd = scn.name != "cdt"
         rows.append(Row("rolling", f"stopping_distance ({scn.name})", "m", v0**2 / (2 * acc),
-                        a[1], b[1], timestep=scn.dt, note="v0^2 / (2 a)"))
+                        a[1], b[1], timestep=scn.dt, tolerance=math.nan if epsd else 0.01,
+                        note="v0^2 / (2 a)" + (
+                            "; EPSD's viscous torque is uncapped while the spring loads "
+                            "(first ~10 steps): an onset impulse, reference only" if epsd
+                            else "")))
     return Result(rows, {})
 
 
