@@ -1,0 +1,291 @@
+"""Build a study's report: metrics.csv, replicates.csv, metrics.h5, figures, report.md/html.
+
+Everything is written atomically (temp file in the same folder + :func:`os.replace`), so a
+reader never sees half a file even if the report is interrupted. A case that has not finished
+is listed as skipped; a case with corrupt output is listed as flagged; neither stops the report.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+import os
+import re
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+
+from slitflow.metrics.case import CaseResult
+from slitflow.metrics.config import DEFAULT, MetricsConfig
+from slitflow.metrics.study import compute_study, load_study, replicate_summary
+
+#: Columns shown in report.md (all of them are in metrics.csv).
+TABLE = [("case", "case"), ("slope", "θ [°]"), ("slit_over_r", "S/r"), ("t0", "t0 [s]"),
+         ("arch_height_over_Hbar", "H_arch/H_bar"), ("pct_not_retained", "%nr"),
+         ("F_max_N", "F_max^N [N]"), ("F_max_N_ma", "F_max^N MA [N]"),
+         ("M_max_x", "M_max^x [N m]"), ("F_over_F0", "F/F0"), ("F_over_Fst", "F/Fst"),
+         ("t_lag", "t_lag [s]"), ("froude", "Fr"), ("jammed", "jammed")]
+
+
+@dataclass
+class ReportResult:
+    study_dir: Path
+    metrics: pd.DataFrame
+    summary: pd.DataFrame
+    results: dict[str, CaseResult]
+    figures: dict[str, list[Path]] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+
+def _atomic(path: Path, write) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def atomic_text(path: Path, text: str) -> None:
+    def w(tmp):
+        with open(tmp, "w") as f:
+            f.write(text)
+    _atomic(path, w)
+
+
+def write_h5_summary(path: Path, df: pd.DataFrame, summary: pd.DataFrame,
+                     results: dict[str, CaseResult], cfg: MetricsConfig) -> None:
+    """``metrics.h5``: /metrics/<column>, /replicates/<column>, /cases/<id>/{arch,series}."""
+    def table(g, frame):
+        for col in frame.columns:
+            v = frame[col]
+            num = pd.api.types.is_numeric_dtype(v) and not pd.api.types.is_bool_dtype(v)
+            if not num:
+                num = pd.to_numeric(v, errors="coerce").notna().sum() == v.notna().sum() \
+                    and v.map(lambda x: not isinstance(x, str | bool)).all()
+            if num:
+                g.create_dataset(col, data=pd.to_numeric(v, errors="coerce").to_numpy(float))
+            else:
+                g.create_dataset(col, data=np.array([str(x) for x in v], dtype="S"))
+
+    def w(tmp):
+        with h5py.File(tmp, "w") as h5:
+            h5.attrs["format"] = "slitflow-metrics"
+            h5.attrs["version"] = 1
+            h5.attrs["config"] = json.dumps(cfg.to_dict())
+            table(h5.create_group("metrics"), df)
+            table(h5.create_group("replicates"), summary)
+            cases = h5.create_group("cases")
+            for cid, res in results.items():
+                if not res.ok:
+                    continue
+                g = cases.create_group(cid)
+                if res.arch is not None:
+                    a = g.create_group("arch")
+                    a.create_dataset("centre_over_Hbar", data=res.arch.centre_over_H)
+                    a.create_dataset("t_stop", data=res.arch.t_stop)
+                    a.create_dataset("t_stop_minus_t0", data=res.arch.t_stop_minus_t0)
+                    a.create_dataset("halted_end", data=res.arch.halted_end)
+                    a.create_dataset("frame_time", data=res.arch.times)
+                    a.create_dataset("halted", data=res.arch.halted_history)
+                s = g.create_group("series")
+                for col in ("time", "fx", "fx_ma", "mx", "my", "passed_mass",
+                            "pct_not_retained", "ke"):
+                    s.create_dataset(col, data=res.series[col].to_numpy(float))
+    _atomic(path, w)
+
+
+def _fmt(v) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "–"
+    if isinstance(v, bool | np.bool_):
+        return "yes" if v else "no"
+    if isinstance(v, float | np.floating):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def _md_table(df: pd.DataFrame, cols) -> list[str]:
+    lines = ["| " + " | ".join(h for _, h in cols) + " |",
+             "|" + "|".join("---" for _ in cols) + "|"]
+    for _, r in df.iterrows():
+        lines.append("| " + " | ".join(_fmt(r.get(c)) for c, _ in cols) + " |")
+    return lines
+
+
+def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
+    df, root = rep.metrics, rep.study_dir
+    study = load_study(root)
+    done = df[df["state"] == "done"]
+    skipped = df[df["state"] != "done"]
+    flagged = [(cid, r) for cid, r in rep.results.items() if r.ok and any(
+        f.startswith(("corrupt", "series:", "mass balance", "no dump", "case.h5"))
+        for f in r.flags)]
+    out = [f"# slitflow report: {study.get('name', root.name)}", "",
+           f"{len(df)} cases: {len(done)} done, {len(skipped)} skipped, "
+           f"{len(flagged)} flagged. Metric definitions: docs/metrics.md "
+           "(paper Section 3). Units SI.", "", "## Metrics", ""]
+    out += _md_table(done, TABLE)
+    out += ["", "Full table: `metrics.csv` (one row per case); replicate statistics and "
+            "clogging probability: `replicates.csv`; arrays: `metrics.h5`.", ""]
+    if not rep.summary.empty and "clog_probability" in rep.summary:
+        s = rep.summary[~rep.summary["closed"].astype(bool)]
+        if not s.empty:
+            out += ["## Replicates and clogging probability", ""]
+            out += _md_table(s, [("slope", "θ [°]"), ("slit_over_r", "S/r"), ("n", "n"),
+                                 ("n_jammed", "jammed"), ("clog_probability", "P(clog)"),
+                                 ("clog_ci_low", f"{cfg.confidence:.0%} CI low"),
+                                 ("clog_ci_high", "CI high"),
+                                 ("F_max_N_mean", "F_max^N mean [N]"),
+                                 ("F_max_N_std", "F_max^N std [N]"),
+                                 ("pct_not_retained_mean", "%nr mean"),
+                                 ("pct_not_retained_std", "%nr std")])
+            out.append("")
+    out += ["## Skipped and flagged cases", ""]
+    if skipped.empty and not flagged:
+        out.append("None.")
+    for _, r in skipped.iterrows():
+        out.append(f"- **{r['case']}** skipped: state `{r['state']}`"
+                   + (f", {r['flags']}" if r["flags"] else ""))
+    for cid, r in flagged:
+        out.append(f"- **{cid}** flagged: {'; '.join(r.flags)}")
+    notes = [f"- {cid}: {'; '.join(r.flags)}" for cid, r in rep.results.items()
+             if r.ok and r.flags and (cid, r) not in flagged]
+    if notes:
+        out += ["", "Notes:", ""] + notes
+    out += [""] + [f"- {n}" for n in rep.notes]
+    if rep.figures:
+        out += ["", "## Figures", ""]
+        for title, paths in rep.figures.items():
+            rel = paths[0].relative_to(root).as_posix()
+            svg = paths[1].relative_to(root).as_posix() if len(paths) > 1 else None
+            out += [f"### {title}", "", f"![{title}]({rel})", ""]
+            if svg:
+                out += [f"SVG: [{svg}]({svg})", ""]
+    out += ["## Settings", "", "```", json.dumps(cfg.to_dict(), indent=1), "```", ""]
+    return "\n".join(out)
+
+
+def markdown_to_html(md: str, title: str) -> str:
+    """The small subset of Markdown that :func:`render_markdown` writes, as standalone HTML."""
+    body, table, code = [], [], False
+
+    def inline(s: str) -> str:
+        s = html.escape(s)
+        s = re.sub(r"!\[([^\]]*)\]\(([^)]+)\)", r'<img alt="\1" src="\2" style="max-width:100%">',
+                   s)
+        s = re.sub(r"\[([^\]]*)\]\(([^)]+)\)", r'<a href="\2">\1</a>', s)
+        s = re.sub(r"\*\*([^*]+)\*\*", r"<b>\1</b>", s)
+        return re.sub(r"`([^`]+)`", r"<code>\1</code>", s)
+
+    def flush_table():
+        if table:
+            rows = [r for r in table if not re.fullmatch(r"\|(-+\|)+", r)]
+            h = "".join(f"<th>{inline(c.strip())}</th>" for c in rows[0].strip("|").split("|"))
+            b = "".join("<tr>" + "".join(f"<td>{inline(c.strip())}</td>"
+                                         for c in r.strip("|").split("|")) + "</tr>"
+                        for r in rows[1:])
+            body.append(f"<table><thead><tr>{h}</tr></thead><tbody>{b}</tbody></table>")
+            table.clear()
+
+    for line in md.splitlines():
+        if line.startswith("```"):
+            body.append("</pre>" if code else "<pre>")
+            code = not code
+            continue
+        if code:
+            body.append(html.escape(line))
+            continue
+        if line.startswith("|"):
+            table.append(line)
+            continue
+        flush_table()
+        if m := re.match(r"(#{1,6}) (.*)", line):
+            n = len(m.group(1))
+            body.append(f"<h{n}>{inline(m.group(2))}</h{n}>")
+        elif line.startswith("- "):
+            body.append(f"<li>{inline(line[2:])}</li>")
+        elif line.strip():
+            body.append(f"<p>{inline(line)}</p>")
+    flush_table()
+    css = ("body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}"
+           "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #ccc;"
+           "padding:2px 6px;text-align:right}pre{background:#f4f4f4;padding:.5em}")
+    return (f"<!doctype html>\n<html><head><meta charset='utf-8'><title>{html.escape(title)}"
+            f"</title><style>{css}</style></head><body>\n" + "\n".join(body)
+            + "\n</body></html>\n")
+
+
+def _io_hooks(case_dir: Path, *, h5: bool, vtk: bool) -> list[str]:
+    """Per-case data files from helper io's writers: case.h5 and ParaView files.
+
+    Returns flag strings (a corrupt dump found by the parser). The ParaView writer is looked up
+    by name because it is still being written; TODO(io): call it directly once it exists.
+    """
+    flags = []
+    if h5:
+        try:
+            from slitflow.io.h5 import write_case_h5
+            s = write_case_h5(case_dir)
+            if s.flagged:
+                flags.append(f"case.h5: {len(s.errors)} corrupt source(s)")
+        except Exception as exc:  # the report must not die on one case's data file
+            flags.append(f"case.h5 not written: {exc}")
+    if vtk:
+        import slitflow.io as sio
+        fn = next((getattr(sio, n) for n in ("write_case_pvd", "write_pvd", "write_case_vtk")
+                   if hasattr(sio, n)), None)
+        if fn is not None:
+            try:
+                fn(case_dir)
+            except Exception as exc:
+                flags.append(f"ParaView files not written: {exc}")
+    return flags
+
+
+def pvd_available() -> bool:
+    import slitflow.io as sio
+    return any(hasattr(sio, n) for n in ("write_case_pvd", "write_pvd", "write_case_vtk"))
+
+
+def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures: bool = True,
+                 h5: bool = True, vtk: bool = True, progress=None) -> ReportResult:
+    """Compute every metric of a study and write the report files at its root."""
+    root = Path(study_dir)
+    df, results = compute_study(root, cfg, progress=progress)
+    notes = []
+    for cid, res in results.items():
+        if res.ok:
+            extra = _io_hooks(root / load_dir(root, cid), h5=h5, vtk=vtk)
+            res.flags.extend(extra)
+            if extra:
+                i = df.index[df["case"] == cid][0]
+                df.at[i, "flags"] = "; ".join(res.flags)
+    if vtk and not pvd_available():
+        notes.append("ParaView files not written: slitflow.io has no pvd writer yet (TODO).")
+    summary = replicate_summary(df, cfg)
+    rep = ReportResult(root, df, summary, results, notes=notes)
+    atomic_text(root / "metrics.csv", df.to_csv(index=False))
+    atomic_text(root / "replicates.csv", summary.to_csv(index=False))
+    write_h5_summary(root / "metrics.h5", df, summary, results, cfg)
+    if figures:
+        from slitflow.report.figures import all_figures
+        rep.figures = all_figures(df, results, summary, root / "figures")
+    md = render_markdown(rep, cfg)
+    atomic_text(root / "report.md", md)
+    atomic_text(root / "report.html", markdown_to_html(md, f"slitflow report {root.name}"))
+    return rep
+
+
+def load_dir(root: Path, case_id: str) -> str:
+    for c in load_study(root)["cases"]:
+        if c["id"] == case_id:
+            return c["dir"]
+    return case_id

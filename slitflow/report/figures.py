@@ -1,0 +1,201 @@
+"""The paper's figures (Figs. 2-7) and per-case time series, as PNG and SVG (matplotlib Agg).
+
+Each study figure plots one metric of ``metrics.csv`` the way the paper does, one marker per
+case, one colour per slope (or S/r), so a reader can put ours next to the paper's.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from slitflow.metrics.case import CaseResult  # noqa: E402
+
+FORMATS = ("png", "svg")
+
+
+def _save(fig, out: Path, name: str) -> list[Path]:
+    """Save atomically (temp file + os.replace) in every format; returns the PNG first."""
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for ext in FORMATS:
+        p = out / f"{name}.{ext}"
+        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=f".{ext}", dir=out)
+        os.close(fd)
+        try:
+            fig.savefig(tmp, dpi=120, bbox_inches="tight", format=ext)
+            os.replace(tmp, p)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        paths.append(p)
+    plt.close(fig)
+    return paths
+
+
+def _done(df: pd.DataFrame) -> pd.DataFrame:
+    return df[df["state"] == "done"]
+
+
+def _by_slope(df):
+    for slope, g in df.groupby("slope", sort=True):
+        yield slope, g.sort_values("slit_over_r")
+
+
+def fig_arch(df: pd.DataFrame, results: dict[str, CaseResult], out: Path) -> list[Path]:
+    """Figs. 2-3: centre of each halted interval (over H_bar) vs its t_stop - t0, per slope."""
+    d = _done(df)
+    d = d[~d["closed"].astype(bool)]
+    slopes = sorted(d["slope"].unique()) or [math.nan]
+    fig, axes = plt.subplots(1, len(slopes), figsize=(4.2 * len(slopes), 3.6), squeeze=False,
+                             sharey=True)
+    for ax, slope in zip(axes[0], slopes, strict=True):
+        g = d[d["slope"] == slope].sort_values("slit_over_r")
+        for _, r in g.iterrows():
+            a = results[r["case"]].arch
+            if a is None:
+                continue
+            ok = a.halted_end
+            ax.plot(a.t_stop_minus_t0[ok], a.centre_over_H[ok], "o",
+                    label=f"S/r = {r['slit_over_r']:.3g}")
+        ax.set_title(f"θ = {slope:g}°")
+        ax.set_xlabel(r"$t_{stop} - t_0$ [s]")
+        ax.set_ylim(0, 1)
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    axes[0][0].set_ylabel(r"$H_{arch} / H_{bar}$ [-]")
+    return _save(fig, out, "fig2_arch_height_vs_tstop")
+
+
+def _vs_sr(ax, d, col, ylabel):
+    for slope, g in _by_slope(d):
+        ax.plot(g["slit_over_r"], g[col], "o-", label=f"θ = {slope:g}°")
+    ax.set_xlabel("S/r [-]")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+
+
+def fig_pct_nr(df: pd.DataFrame, out: Path) -> list[Path]:
+    """Fig. 4: non-retained mass fraction at the complete stop vs S/r, per slope."""
+    d = _done(df)
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    _vs_sr(ax, d, "pct_not_retained", r"$\%_{nr}$ (passed / released mass) [%]")
+    return _save(fig, out, "fig4_pct_not_retained_vs_Sr")
+
+
+def fig_force_moment(df: pd.DataFrame, out: Path) -> list[Path]:
+    """Fig. 5: F_max^N (raw and moving average) and M_max^x vs S/r, per slope."""
+    d = _done(df)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.5, 3.6))
+    _vs_sr(a1, d, "F_max_N", r"$F^N_{max}$ [N]")
+    for _slope, g in _by_slope(d):
+        a1.plot(g["slit_over_r"], g["F_max_N_ma"], "x--", color="gray", alpha=0.7)
+    a1.set_title("(A) peak normal force (x: moving average)")
+    _vs_sr(a2, d, "M_max_x", r"$M^x_{max}$ [N m]")
+    a2.set_title("(B) peak x torque")
+    return _save(fig, out, "fig5_force_moment_vs_Sr")
+
+
+def fig_ratios(df: pd.DataFrame, out: Path) -> list[Path]:
+    """Fig. 6: F_max^N / F_0^N and F_max^N / F_st^N vs slope, one series per S/r."""
+    d = _done(df)
+    d = d[~d["closed"].astype(bool)]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.5, 3.6))
+    for sr, g in d.groupby("slit_over_r", sort=True):
+        g = g.sort_values("slope")
+        a1.plot(g["slope"], g["F_over_F0"], "o-", label=f"S/r = {sr:.3g}")
+        a2.plot(g["slope"], g["F_over_Fst"], "o-", label=f"S/r = {sr:.3g}")
+    for ax, lab, t in ((a1, r"$F^N_{max} / F^N_0$ [-]", "(A) open vs closed barrier"),
+                       (a2, r"$F^N_{max} / F^N_{st}$ [-]", "(B) peak vs static force")):
+        ax.set_xlabel("slope θ [°]")
+        ax.set_ylabel(lab)
+        ax.set_title(t)
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    return _save(fig, out, "fig6_force_ratios_vs_slope")
+
+
+def fig_fmax_tlag(df: pd.DataFrame, out: Path) -> list[Path]:
+    """Fig. 7: F_max^N vs t_lag (first arrival to peak), per slope."""
+    d = _done(df)
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    for slope, g in _by_slope(d):
+        ax.plot(g["t_lag"], g["F_max_N"], "o", label=f"θ = {slope:g}°")
+    ax.set_xlabel(r"$t_{lag}$ [s]")
+    ax.set_ylabel(r"$F^N_{max}$ [N]")
+    ax.grid(alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+    return _save(fig, out, "fig7_fmax_vs_tlag")
+
+
+def fig_clogging(summary: pd.DataFrame, out: Path) -> list[Path]:
+    """Clogging probability vs S/r with its Wilson interval, per slope (beyond the paper)."""
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    if not summary.empty and "clog_probability" in summary:
+        s = summary[~summary["closed"].astype(bool)]
+        for slope, g in s.groupby("slope", sort=True):
+            g = g.sort_values("slit_over_r")
+            p = g["clog_probability"].to_numpy(float)
+            err = np.vstack([p - g["clog_ci_low"].to_numpy(float),
+                             g["clog_ci_high"].to_numpy(float) - p])
+            ax.errorbar(g["slit_over_r"], p, yerr=err, fmt="o-", capsize=3,
+                        label=f"θ = {slope:g}° (n = {int(g['n'].max())})")
+    ax.set_xlabel("S/r [-]")
+    ax.set_ylabel("clogging probability [-]")
+    ax.set_ylim(-0.05, 1.05)
+    ax.grid(alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+    return _save(fig, out, "fig_clogging_probability")
+
+
+def fig_case(res: CaseResult, out: Path) -> list[Path]:
+    """Per case: barrier normal force (raw and moving average) and passed mass vs time."""
+    s = res.series
+    r = res.row
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.5, 5), sharex=True)
+    a1.plot(s["time"], s["fx"], lw=0.7, label=r"$F^N$ = fx")
+    a1.plot(s["time"], s["fx_ma"], lw=1.4, label="moving average")
+    if not math.isnan(r["t0"]):
+        a1.axvline(r["t0"], color="k", ls=":", lw=0.8, label=r"$t_0$")
+    a1.set_ylabel("normal force on barrier [N]")
+    a1.legend(fontsize=8)
+    a1.grid(alpha=0.3)
+    a1.set_title(f"{r['case']}: θ = {r['slope']:g}°, S/r = {r['slit_over_r']:.3g}")
+    a2.plot(s["time"], s["passed_mass"], color="C2")
+    a2.axhline(r["released_mass"], color="gray", ls="--", lw=0.8, label="released mass")
+    a2.set_xlabel("time [s]")
+    a2.set_ylabel("passed mass [kg]")
+    a2.legend(fontsize=8)
+    a2.grid(alpha=0.3)
+    return _save(fig, out, f"case_{r['case']}")
+
+
+def all_figures(df, results, summary, out: Path) -> dict[str, list[Path]]:
+    """Every figure; returns {title: [png, svg]} in the order the report shows them."""
+    figs = {
+        "Arch height vs time of arching (paper Figs. 2-3)": fig_arch(df, results, out),
+        "Non-retained fraction vs S/r (paper Fig. 4)": fig_pct_nr(df, out),
+        "Peak normal force and x torque vs S/r (paper Fig. 5)": fig_force_moment(df, out),
+        "Force ratios vs slope (paper Fig. 6)": fig_ratios(df, out),
+        "Peak force vs time lag (paper Fig. 7)": fig_fmax_tlag(df, out),
+        "Clogging probability (Wilson interval)": fig_clogging(summary, out),
+    }
+    for cid, res in results.items():
+        if res.ok and res.series is not None:
+            figs[f"Case {cid}"] = fig_case(res, out / "cases")
+    return figs
