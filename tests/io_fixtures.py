@@ -134,7 +134,9 @@ def write_case(root: Path) -> Path:
 
 def run_case(root: Path) -> Path:
     """Run LIGGGHTS on the deck written by :func:`write_case` (fails loudly if it does not)."""
-    proc = subprocess.run([LIGGGHTS, "-in", "in.slitflow", "-log", "log.liggghts"], cwd=root,
+    # stdbuf: LIGGGHTS' error->one() aborts MPI without flushing stdout, losing the message
+    pre = ["stdbuf", "-o0"] if shutil.which("stdbuf") else []
+    proc = subprocess.run([*pre, LIGGGHTS, "-in", "in.slitflow", "-log", "log.liggghts"], cwd=root,
                           capture_output=True, text=True, timeout=300)
     if proc.returncode != 0 or "ERROR" in proc.stdout:
         raise RuntimeError(f"LIGGGHTS failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-2000:]}")

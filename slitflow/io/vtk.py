@@ -179,6 +179,7 @@ def write_pvd(frames: Iterable[Frame], out_dir: str | os.PathLike, *,
     ``barrier_stl`` the barrier is written as ``barrier.vtp`` and ``case.pvd`` shows both.
     """
     out = Path(out_dir)
+    created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     stage = out / f".staging-{os.getpid()}"
     shutil.rmtree(stage, ignore_errors=True)
@@ -210,6 +211,11 @@ def write_pvd(frames: Iterable[Frame], out_dir: str | os.PathLike, *,
         for extra in ("barrier.vtp", f"{name}.pvd", "case.pvd"):
             if (stage / extra).exists():
                 os.replace(stage / extra, out / extra)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        if created:
+            shutil.rmtree(out, ignore_errors=True)
+        raise
     finally:
         shutil.rmtree(stage, ignore_errors=True)
     summary.n_steps = len(entries)
