@@ -143,9 +143,19 @@ def run_case(root: Path) -> Path:
     return root
 
 
+_RUN: dict[str, Path] = {}
+
+
 @pytest.fixture(scope="session")
 def liggghts_case(tmp_path_factory) -> Path:
-    """Case folder with real LIGGGHTS output (see module docstring). Skips without LIGGGHTS."""
+    """Case folder with real LIGGGHTS output (see module docstring). Skips without LIGGGHTS.
+
+    Read-only for tests: copy it before changing anything. Each test module binds this
+    fixture under its own name, which pytest treats as separate fixtures, so the run itself is
+    cached here to happen once per session.
+    """
     if LIGGGHTS is None:
         pytest.skip("liggghts binary not found")
-    return run_case(write_case(tmp_path_factory.mktemp("io_case")))
+    if "case" not in _RUN:
+        _RUN["case"] = run_case(write_case(tmp_path_factory.mktemp("io_case")))
+    return _RUN["case"]

@@ -339,6 +339,7 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
             table_errors.append(err.to_dict())
     dt, dt_source = _resolve_timestep(timestep, params, series)
 
+    created_parent = not out.parent.exists()
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
     steps: list[int] = []
@@ -425,6 +426,11 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
             summary.errors = errors
     except BaseException:
         tmp.unlink(missing_ok=True)
+        if created_parent:  # leave nothing behind, not even the folder we made
+            try:
+                out.parent.rmdir()
+            except OSError:
+                pass
         raise
     finally:
         if old_h5 is not None:
