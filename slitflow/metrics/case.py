@@ -149,9 +149,12 @@ def case_metrics(case_dir: str | Path, cfg: MetricsConfig = DEFAULT) -> CaseResu
                 times.append(tf)
                 history.append(halted)
             if not math.isnan(fm.t0) and tf < fm.t0:
-                approach = core.approach_from_frame(
+                af = core.approach_from_frame(
                     x, z, fr["vx"][g], fr["radius"][g], barrier_x=geom.barrier_x,
                     diameter=diameter, slope_deg=float(c["slope"]), cfg=cfg)
+                # keep the last frame before t0 whose gauge section holds grains
+                if not math.isnan(af.depth) or math.isnan(approach.depth):
+                    approach = af
             last = (fr.timestep, float(np.sum(m[x < float(d["gauge_x"])])))
         if reader.errors:
             flags.append(f"corrupt dump: {reader.errors[0]}"
