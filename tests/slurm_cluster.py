@@ -19,6 +19,7 @@ import shutil
 import signal
 import socket
 import subprocess
+import threading
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -195,6 +196,10 @@ def slurm_cluster(root: Path) -> Iterator[Cluster]:
                       env=env)
     run = root / "run"
     key = run / "munge.key"
+    old_term = None
+    if threading.current_thread() is threading.main_thread():
+        # a SIGTERM (e.g. `timeout`) unwinds through the finally below and stops the daemons
+        old_term = signal.signal(signal.SIGTERM, _raise_exit)
     try:
         subprocess.run([_sbin("mungekey"), "--create", f"--keyfile={key}", "--force"],
                        check=True, capture_output=True, timeout=30)
@@ -224,11 +229,32 @@ def slurm_cluster(root: Path) -> Iterator[Cluster]:
     except subprocess.CalledProcessError as exc:
         raise SlurmUnavailable(f"{exc.cmd[0]} failed: {exc.stderr!r}") from exc
     finally:
-        with contextlib.suppress(Exception):
-            subprocess.run(["scancel", "--full", "-u", "root"], env=env, capture_output=True,
-                           timeout=10)
+        _cancel_all(env)
         for pidfile in cluster.pidfiles:
             _stop(pidfile)
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
+
+
+def _cancel_all(env: dict, wait: float = 20.0) -> None:
+    """scancel every job of this cluster and wait for them to end (their slurmstepd would
+    outlive slurmd otherwise)."""
+    try:
+        subprocess.run(["scancel", "--full", "-u", str(os.getuid())], env=env,
+                       capture_output=True, timeout=10)
+        end = time.monotonic() + wait
+        while time.monotonic() < end:
+            res = subprocess.run(["squeue", "-h", "-o", "%i"], env=env, capture_output=True,
+                                 text=True, timeout=10)
+            if res.returncode != 0 or not res.stdout.strip():
+                return
+            time.sleep(0.5)
+    except (OSError, subprocess.SubprocessError):
+        pass
+
+
+def _raise_exit(signum, _frame):
+    raise SystemExit(128 + signum)
 
 
 if __name__ == "__main__":  # manual check: python tests/slurm_cluster.py

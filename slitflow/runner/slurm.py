@@ -32,7 +32,7 @@ import sys
 from pathlib import Path
 
 from slitflow.errors import UserError
-from slitflow.runner.local import load_study, plan, select_cases
+from slitflow.runner.local import StudyLock, load_study, plan, select_cases
 from slitflow.runner.status import atomic_write_text, now, read_status
 
 SUBDIR = "slurm"
@@ -118,12 +118,12 @@ def render_script(study_dir: Path, n: int, cases: list[dict], *, partition: str 
     array = f"0-{len(cases) - 1}" + (f"%{max_parallel}" if max_parallel else "")
     head = [
         "#!/bin/bash",
-        f"# slitflow study {study_dir.name}: submission {n}, {len(cases)} case(s), written "
-        f"{now()}",
+        f"# slitflow study {name.removeprefix('slitflow-')}: submission {n}, "
+        f"{len(cases)} case(s), written {now()}",
         f"# Array task i runs the case on line i of cases_{n}.txt (index, case id, folder).",
-        "# Resubmit by hand with: sbatch " + shlex.quote(str(sdir / f"array_{n}.sh")),
-        "# (cases already done are skipped by the runner's status check only when submitted",
-        "#  through `slitflow run --backend slurm`; by hand every listed case is run or resumed)",
+        "# Submit again by hand with: sbatch " + shlex.quote(str(sdir / f"array_{n}.sh")),
+        "# (a task whose case is already done exits at once; the others resume from their",
+        "#  last restart file). `slitflow run --backend slurm` submits only the cases not done.",
         _sbatch_line("--job-name=" + re.sub(r"[^A-Za-z0-9_.+-]", "_", name)),
         _sbatch_line(f"--array={array}"),
         _sbatch_line("--nodes=1"),
@@ -147,6 +147,13 @@ def render_script(study_dir: Path, n: int, cases: list[dict], *, partition: str 
         runner.append("--fresh")
     if case_timeout:
         runner += ["--timeout", repr(float(case_timeout))]
+    skip_done = "" if fresh else (
+        'if "$PYTHON" -c \'import sys; from slitflow.runner.status import read_status; '
+        's = read_status(sys.argv[1]); sys.exit(0 if s and s["state"] == "done" else 1)\' '
+        '"$CASE_DIR"; then\n'
+        '    echo "slitflow: case $CASE_ID is already done"\n'
+        '    exit 0\n'
+        'fi\n')
     body = f"""
 set -u
 PYTHON={shlex.quote(python)}
@@ -160,6 +167,7 @@ if [ -z "${{CASE_ID:-}}" ]; then
 fi
 CASE_DIR="$STUDY/$CASE_REL"
 echo "slitflow: job ${{SLURM_ARRAY_JOB_ID:-?}}_$TASK case $CASE_ID on $(hostname) at $(date -Is)"
+{skip_done}
 # Slurm's time limit or scancel sends SIGTERM: the runner stops LIGGGHTS and leaves the case
 # resumable from its last restart file; the next submission continues it.
 exec {" ".join(runner)}
@@ -351,6 +359,16 @@ def submit(study_dir: Path, *, cases: list[str] | None = None,
     selected = select_cases(study, cases, filters)
     if not selected:
         raise UserError("no case matches the selection")
+    with StudyLock(study_dir):  # not while a local `slitflow run` works on the study
+        return _submit(study_dir, study, selected, partition=partition, time=time, np=np,
+                       max_parallel=max_parallel, sbatch_args=sbatch_args,
+                       retry_failed=retry_failed, force=force, case_timeout=case_timeout,
+                       dry_run=dry_run, have_slurm=have_slurm)
+
+
+def _submit(study_dir: Path, study: dict, selected: list[dict], *, partition, time, np,
+            max_parallel, sbatch_args, retry_failed, force, case_timeout, dry_run,
+            have_slurm) -> dict:
     queried = query(study_dir) if have_slurm else {}
     busy = {cid for cid, q in queried.items() if q["slurm_state"] in ACTIVE}
     todo, skipped = plan(study_dir, selected, retry_failed, force)
