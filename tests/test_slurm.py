@@ -228,3 +228,29 @@ def test_timeout_is_reported_and_resubmission_resumes(tmp_path, cluster):
     gaps = {b - a for a, b in zip(steps, steps[1:], strict=False)}
     assert len(gaps) == 1 and min(gaps) > 0, sorted(gaps)[:5]
     assert steps[-1] <= st["target_step"] and st["target_step"] - steps[-1] < min(gaps)
+
+
+def test_cancel_stops_queued_and_running_tasks(tmp_path, cluster):
+    study = _prepare(tmp_path, LONG, "cancel")
+    ids = [c["id"] for c in json.loads((study / "study.json").read_text())["cases"]]
+    res = submit(study, "--max-parallel", "1", env=cluster.env)  # one runs, one waits
+    assert res.returncode == 0, res.stderr + res.stdout
+    end = time.monotonic() + 120
+    while sorted(q["state"] for q in query(study, cluster.env).values()) != ["queued", "running"]:
+        assert time.monotonic() < end, query(study, cluster.env)
+        time.sleep(0.5)
+    res = slitflow_cli("cancel", str(study), env=cluster.env)
+    assert res.returncode == 0, res.stderr
+    assert "cancelled 2 task(s)" in res.stdout, res.stdout
+    q = wait_final(study, cluster.env, ids, 60, cluster)
+    assert {v["slurm_state"] for v in q.values()} == {"CANCELLED"}, q
+    assert {v["state"] for v in q.values()} == {"cancelled"}, q
+    assert cluster.run("squeue", "-h").strip() == ""
+    for cid in ids:
+        st = json.loads((study / cid / "status.json").read_text()) \
+            if (study / cid / "status.json").exists() else {"state": "pending"}
+        assert st["state"] != "done" and st["state"] != "running", st
+    res = slitflow_cli("cancel", str(study), env=cluster.env)
+    assert res.returncode == 0 and "no queued or running" in res.stdout, res.stdout
+    res = slitflow_cli("cancel", str(tmp_path / "cancel_nothing"), env=cluster.env)
+    assert res.returncode == 2
