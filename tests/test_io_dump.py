@@ -107,7 +107,7 @@ def test_small_chunks_and_parts_give_identical_frames(liggghts_case, monkeypatch
     ref = read_frames(path)
     monkeypatch.setattr(dump, "_PART", 700)
     for chunk in (97, 4096):
-        got = list(dump.DumpReader(path, chunk_size=chunk, threads=2))
+        got = list(dump.DumpReader(path, chunk_size=chunk, threads=2, mmap=False))
         assert [f.timestep for f in got] == [f.timestep for f in ref]
         for a, b in zip(ref, got, strict=True):
             for c in a.names:
@@ -158,9 +158,10 @@ def test_truncated_mid_frame(liggghts_case, tmp_path):
     assert exc.value.path == str(bad) and exc.value.line == cut + 1
     assert f"{bad}:{cut + 1}:" in str(exc.value) and "ends inside a frame" in str(exc.value)
 
-    reader = iter_frames(bad, on_error="ignore")
-    assert [f.timestep for f in reader] == [0, 2000, 4000]
-    assert len(reader.errors) == 1 and reader.errors[0].line == cut + 1
+    for use_mmap in (True, False):
+        reader = dump.DumpReader(bad, on_error="ignore", mmap=use_mmap, chunk_size=1000)
+        assert [f.timestep for f in reader] == [0, 2000, 4000]
+        assert len(reader.errors) == 1 and reader.errors[0].line == cut + 1
 
 
 def test_truncated_in_header(liggghts_case, tmp_path):
@@ -217,11 +218,14 @@ def test_bad_header_value_and_resync(liggghts_case, tmp_path):
     lines[starts[2] + 3] = "many\n"  # NUMBER OF ATOMS of frame 2
     bad = tmp_path / "bad_header.dump"
     bad.write_text("".join(lines))
-    reader = iter_frames(bad, on_error="ignore")
-    steps = [f.timestep for f in reader]
-    assert steps == [s for s in range(0, 22001, 2000) if s != 4000]
-    (err,) = reader.errors
-    assert err.line == starts[2] + 4 and "number of atoms" in err.reason
+    for use_mmap in (True, False):
+        reader = dump.DumpReader(bad, on_error="ignore", mmap=use_mmap, chunk_size=500)
+        steps = [f.timestep for f in reader]
+        assert steps == [s for s in range(0, 22001, 2000) if s != 4000]
+        (err,) = reader.errors
+        assert err.line == starts[2] + 4 and "number of atoms" in err.reason
+        later = [f for f in reader if f.timestep == 8000][0]
+        assert lines[later.line - 1].startswith("ITEM: TIMESTEP")  # line numbers stay right
 
 
 def test_nan_values_are_data_not_errors(liggghts_case, tmp_path):
@@ -246,8 +250,49 @@ def test_wrong_atom_count_declared(liggghts_case, tmp_path):
     lines[starts[1] + 3] = f"{n + 2}\n"  # frame 1 claims 2 atoms more than it has
     bad = tmp_path / "count.dump"
     bad.write_text("".join(lines))
-    reader = iter_frames(bad, on_error="ignore")
-    steps = [f.timestep for f in reader]
-    assert steps == [0] + list(range(4000, 22001, 2000))
-    (err,) = reader.errors
-    assert err.line == starts[2] + 1  # the next frame's ITEM: TIMESTEP taken as an atom line
+    for use_mmap in (True, False):
+        reader = dump.DumpReader(bad, on_error="ignore", mmap=use_mmap, chunk_size=700)
+        frames = list(reader)
+        assert [f.timestep for f in frames] == [0] + list(range(4000, 22001, 2000))
+        (err,) = reader.errors
+        assert err.line == starts[2] + 1  # where the next frame's ITEM: TIMESTEP is
+        assert [f.line for f in frames[1:]] == [i + 1 for i in starts[2:]]
+
+
+MEM_PROBE = r"""
+import resource, sys
+import numpy, pandas  # imported before the baseline
+from slitflow.io import dump, iter_frames
+dump._RELEASE = 4 << 20
+r0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+frames = rows = 0
+for fr in iter_frames(sys.argv[1], on_error=sys.argv[2]):
+    frames += 1
+    rows += fr.natoms
+r1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+print(frames, rows, (r1 - r0) // 1024)
+"""
+
+
+def test_memory_stays_bounded(liggghts_case, tmp_path):
+    """A 60 MB dump (LIGGGHTS frames repeated) is streamed: peak RSS grows far less than that."""
+    import subprocess
+    import sys
+
+    frames = [p.read_bytes() for p in resolve_dump_paths(liggghts_case / "post/particles_*.dump")]
+    big = tmp_path / "big.dump"
+    rows = nframes = 0
+    with open(big, "wb") as f:
+        while f.tell() < 60e6:
+            for fr in frames:
+                head, _, rest = fr.partition(b"\n")
+                step, _, rest = rest.partition(b"\n")
+                f.write(head + b"\n" + str(nframes).encode() + b"\n" + rest)
+                rows += int(rest.split(b"\n")[1])
+                nframes += 1
+    size_mb = big.stat().st_size / 2**20
+    out = subprocess.run([sys.executable, "-c", MEM_PROBE, str(big), "raise"], check=True,
+                         capture_output=True, text=True, timeout=300).stdout.split()
+    assert [int(out[0]), int(out[1])] == [nframes, rows]
+    # measured: ~10 MB; ~65 MB if the consumed pages were kept (the whole file)
+    assert int(out[2]) < size_mb / 2, f"peak RSS grew {out[2]} MB for a {size_mb:.0f} MB dump"

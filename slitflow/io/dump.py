@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import glob
 import io
+import mmap
 import os
 import re
 import warnings
@@ -70,9 +71,11 @@ INT_COLUMNS = frozenset({"id", "type", "mol", "proc", "procp1", "ix", "iy", "iz"
 
 _CHUNK = 16 << 20  # bytes read at a time
 _PART = 4 << 20  # numeric block piece handed to one worker
+_RELEASE = 32 << 20  # give consumed mmap pages back every this many bytes
 _TIMESTEP = b"ITEM: TIMESTEP"
 _GLOB_CHARS = re.compile(r"[*?\[]")
 _LAST_INT = re.compile(r"(\d+)(?!.*\d)")
+_NON_WS = re.compile(rb"\S")
 
 
 @dataclass(frozen=True, slots=True)
@@ -171,13 +174,20 @@ def resolve_dump_paths(paths: str | os.PathLike | Iterable[str | os.PathLike],
 # --------------------------------------------------------------------------- block parsing
 
 
+def _count(block: bytes, byte: int) -> int:
+    """Occurrences of one byte; numpy's compare+count runs ~3x faster than ``bytes.count``."""
+    if len(block) < 4096:
+        return block.count(bytes((byte,)))
+    return int(np.count_nonzero(np.frombuffer(block, dtype=np.uint8) == byte))
+
+
 def _parse_fast(block: bytes, nrows: int, ncols: int) -> np.ndarray | None:
     """pandas' C tokenizer on a block of ``nrows`` complete lines; ``None`` if not trustworthy."""
     import pandas as pd
 
     if nrows == 0:
         return np.empty((0, ncols))
-    nsp = block.count(b" ")
+    nsp = _count(block, 32)
     trailing = block[-2:-1] == b" "
     if nsp != nrows * (ncols if trailing else ncols - 1) or b"\t" in block or b"\r" in block:
         return None  # extra/missing values, double spaces, tabs: let the slow path decide
@@ -241,19 +251,58 @@ class _Pending:
 
 
 class _FileScanner:
-    """Cuts one dump file into frames; holds at most the current frame plus one chunk."""
+    """Cuts one dump file into frames.
 
-    def __init__(self, path: Path, chunk: int) -> None:
+    Regular files are memory-mapped (read-only, ``MADV_SEQUENTIAL``): no copy of the text except
+    the numeric block handed to a worker, and the pages are file-backed page cache the kernel
+    can drop, so a 10 GB dump does not need 10 GB of RAM. Anything that cannot be mapped is read
+    in chunks instead (then at most the current frame plus one chunk is held).
+    """
+
+    def __init__(self, path: Path, chunk: int, use_mmap: bool = True) -> None:
         self.path = str(path)
         self.f = open(path, "rb")  # noqa: SIM115 - closed in close()
         self.chunk = chunk
-        self.buf = b""
+        self.buf: bytes | mmap.mmap = b""
+        self.map: mmap.mmap | None = None
         self.pos = 0
         self.line = 1  # line number of buf[pos]
         self.eof = False
+        self.dropped = 0  # mapped bytes before this offset were released (MADV_DONTNEED)
+        if use_mmap:
+            try:
+                self.map = mmap.mmap(self.f.fileno(), 0, access=mmap.ACCESS_READ)
+            except (OSError, ValueError):  # empty file, pipe, special file system
+                self.map = None
+        if self.map is not None:
+            if hasattr(self.map, "madvise") and hasattr(mmap, "MADV_SEQUENTIAL"):
+                self.map.madvise(mmap.MADV_SEQUENTIAL)
+            self.buf = self.map
+            self.eof = True
 
     def close(self) -> None:
+        self.buf = b""
+        if self.map is not None:
+            self.map.close()
         self.f.close()
+
+    def release(self) -> None:
+        """Drop the mapped pages already consumed (they count in RSS until the kernel evicts)."""
+        if self.map is None or not hasattr(mmap, "MADV_DONTNEED"):
+            return
+        upto = (self.pos // mmap.PAGESIZE) * mmap.PAGESIZE
+        if upto - self.dropped >= _RELEASE:
+            self.map.madvise(mmap.MADV_DONTNEED, self.dropped, upto - self.dropped)
+            self.dropped = upto
+
+    def count_nl(self, a: int, b: int) -> int:
+        """Newlines in ``buf[a:b]`` without copying."""
+        if b - a < 4096:
+            return self.buf[a:b].count(b"\n")
+        view = np.frombuffer(self.buf, dtype=np.uint8, count=b - a, offset=a)
+        n = int(np.count_nonzero(view == 10))
+        del view  # an exported buffer would keep the mmap from closing
+        return n
 
     def _fill(self) -> bool:
         if self.eof:
@@ -284,8 +333,9 @@ class _FileScanner:
     def at_eof(self) -> bool:
         """True if nothing but whitespace is left in the file."""
         while True:
-            if self.buf[self.pos:].strip():
+            if _NON_WS.search(self.buf, self.pos):  # no copy of the rest (mmap)
                 return False
+            self.pos = len(self.buf)
             if not self._fill():
                 return True
 
@@ -308,8 +358,8 @@ class _FileScanner:
                 break
         if end < 0:
             end = len(self.buf)
-        block = self.buf[self.pos:end]
-        if block.endswith(b"\n") and block.count(b"\n") == nrows:
+        if self.buf[end - 1:end] == b"\n" and self.count_nl(self.pos, end) == nrows:
+            block = self.buf[self.pos:end]
             self.pos, self.line = end, line0 + nrows
             return block, line0
         # slow: walk exactly nrows lines (a short or long frame, or a truncated file)
@@ -345,11 +395,11 @@ class _FileScanner:
             while i > 0 and self.buf[i - 1:i] != b"\n":
                 i = self.buf.find(_TIMESTEP, i + 1)
             if i >= 0:
-                self.line += self.buf.count(b"\n", self.pos, i)
+                self.line += self.count_nl(self.pos, i)
                 self.pos = i
                 return
             keep = max(self.pos, len(self.buf) - len(_TIMESTEP) - 1)
-            self.line += self.buf.count(b"\n", self.pos, keep)
+            self.line += self.count_nl(self.pos, keep)
             self.pos = keep
             if not self._fill():
                 self.pos = len(self.buf)
@@ -476,13 +526,16 @@ class DumpReader:
         Worker threads for the numeric blocks (default: up to 2, the CPU count).
     sort:
         Order files by the timestep in their names (default ``True``).
+    chunk_size, mmap:
+        Files are memory-mapped; with ``mmap=False`` (or if mapping fails) they are read in
+        chunks of ``chunk_size`` bytes instead.
 
     Iterating twice re-reads the files. :attr:`errors` is reset at the start of each pass.
     """
 
     def __init__(self, paths, *, on_error: OnError = "raise",
                  columns: Sequence[str] | None = None, threads: int | None = None,
-                 sort: bool = True, chunk_size: int = _CHUNK) -> None:
+                 sort: bool = True, chunk_size: int = _CHUNK, mmap: bool = True) -> None:
         if on_error not in ("raise", "warn", "ignore"):
             raise ValueError(f"on_error must be 'raise', 'warn' or 'ignore', not {on_error!r}")
         self.paths: list[Path] = resolve_dump_paths(paths, sort=sort)
@@ -490,6 +543,7 @@ class DumpReader:
         self.columns = list(columns) if columns is not None else None
         self.threads = threads or max(1, min(2, os.cpu_count() or 1))
         self.chunk_size = chunk_size
+        self.use_mmap = mmap
         #: Errors met in the last pass (``on_error="warn"``/``"ignore"``; or the raised one).
         self.errors: list[DumpFormatError] = []
 
@@ -552,7 +606,7 @@ class DumpReader:
                      source=m["source"], line=m["line"])
 
     def _cut(self, path: Path, pool: ThreadPoolExecutor) -> Iterator[_Pending]:
-        sc = _FileScanner(path, self.chunk_size)
+        sc = _FileScanner(path, self.chunk_size, self.use_mmap)
         try:
             while True:
                 try:
@@ -566,6 +620,7 @@ class DumpReader:
                     yield _Pending(meta={}, names=[], error=err)
                     sc.resync()
                     continue
+                sc.release()
                 item = _Pending(meta=meta, names=names)
                 for piece, n, off in _split_block(block, meta["natoms"]):
                     item.parts.append(pool.submit(_parse_part, piece, n, len(names),
