@@ -72,6 +72,8 @@ INT_COLUMNS = frozenset({"id", "type", "mol", "proc", "procp1", "ix", "iy", "iz"
 _CHUNK = 16 << 20  # bytes read at a time
 _PART = 4 << 20  # numeric block piece handed to one worker
 _RELEASE = 32 << 20  # give consumed mmap pages back every this many bytes
+_BATCH = 1 << 20  # small frames are parsed together in jobs of about this size
+_MAX_BATCH = 256
 _TIMESTEP = b"ITEM: TIMESTEP"
 _GLOB_CHARS = re.compile(r"[*?\[]")
 _LAST_INT = re.compile(r"(\d+)(?!.*\d)")
@@ -232,6 +234,22 @@ def _parse_part(block: bytes, nrows: int, ncols: int, path: str, line0: int) -> 
     return arr
 
 
+def _parse_batch(blocks: list[bytes], nrows: list[int], ncols: int, paths: list[str],
+                 line0s: list[int]) -> list[np.ndarray | DumpFormatError]:
+    """Several small frames in one pandas call; per-frame fallback finds the broken one."""
+    arr = _parse_fast(b"".join(blocks), sum(nrows), ncols)
+    if arr is not None:
+        cuts = np.cumsum(nrows)[:-1]
+        return np.split(arr, cuts)
+    out: list[np.ndarray | DumpFormatError] = []
+    for block, n, path, line0 in zip(blocks, nrows, paths, line0s, strict=True):
+        try:
+            out.append(_parse_part(block, n, ncols, path, line0))
+        except DumpFormatError as err:
+            out.append(err)
+    return out
+
+
 def _show(line: bytes, n: int = 60) -> str:
     s = line.decode("utf-8", "replace").rstrip()
     return repr(s if len(s) <= n else s[:n] + "...")
@@ -247,7 +265,9 @@ class _Pending:
     meta: dict
     names: list[str]
     parts: list[Future] = field(default_factory=list)
+    batch: tuple[Future, int] | None = None  # (job, index) when parsed with other frames
     error: DumpFormatError | None = None
+    weight: int = 0  # parse jobs this frame accounts for in the in-flight limit
 
 
 class _FileScanner:
@@ -546,24 +566,43 @@ class DumpReader:
         self.use_mmap = mmap
         #: Errors met in the last pass (``on_error="warn"``/``"ignore"``; or the raised one).
         self.errors: list[DumpFormatError] = []
+        self._inflight = 0
 
     def __iter__(self) -> Iterator[Frame]:
         self.errors = []
+        limit = 4 * self.threads  # parse jobs in flight: bounds memory
         with ThreadPoolExecutor(self.threads, thread_name_prefix="slitflow-dump") as pool:
             pending: deque[_Pending] = deque()
-            inflight = 0
-            limit = 4 * self.threads
+            batch: list[tuple[_Pending, bytes, int]] = []
+            size = 0
             try:
                 for path in self.paths:
-                    for item in self._cut(path, pool):
-                        pending.append(item)
-                        inflight += len(item.parts)
-                        while pending and (inflight > limit or len(pending) > limit):
-                            head = pending.popleft()
-                            inflight -= len(head.parts)
-                            frame = self._finish(head)
+                    for item, block, line0 in self._cut(path):
+                        small = item.error is None and len(block) < _BATCH
+                        if batch and (not small or batch[0][0].names != item.names):
+                            self._submit_batch(pool, batch, pending)
+                            batch, size = [], 0
+                        if small:
+                            batch.append((item, block, line0))
+                            size += len(block)
+                            if size >= _BATCH or len(batch) >= _MAX_BATCH:
+                                self._submit_batch(pool, batch, pending)
+                                batch, size = [], 0
+                        else:
+                            if item.error is None:
+                                for piece, n, off in _split_block(block, item.meta["natoms"]):
+                                    item.parts.append(pool.submit(
+                                        _parse_part, piece, n, len(item.names),
+                                        item.meta["source"], line0 + off))
+                            item.weight = len(item.parts)
+                            pending.append(item)
+                            self._inflight += item.weight
+                        while pending and self._inflight > limit:
+                            frame = self._finish(pending.popleft())
                             if frame is not None:
                                 yield frame
+                if batch:
+                    self._submit_batch(pool, batch, pending)
                 while pending:
                     frame = self._finish(pending.popleft())
                     if frame is not None:
@@ -572,6 +611,28 @@ class DumpReader:
                 for p in pending:
                     for fut in p.parts:
                         fut.cancel()
+                    if p.batch is not None:
+                        p.batch[0].cancel()
+                self._inflight = 0
+
+    def _submit_batch(self, pool: ThreadPoolExecutor, batch: list[tuple[_Pending, bytes, int]],
+                      pending: deque[_Pending]) -> None:
+        """One parse job for several small frames: pandas' per-call cost (~1 ms) is paid once."""
+        ncols = len(batch[0][0].names)
+        if len(batch) == 1:
+            item, block, line0 = batch[0]
+            item.parts = [pool.submit(_parse_part, block, item.meta["natoms"], ncols,
+                                      item.meta["source"], line0)]
+        else:
+            fut = pool.submit(_parse_batch, [b for _, b, _ in batch],
+                              [it.meta["natoms"] for it, _, _ in batch], ncols,
+                              [it.meta["source"] for it, _, _ in batch],
+                              [ln for _, _, ln in batch])
+            for k, (item, _, _) in enumerate(batch):
+                item.batch = (fut, k)
+        batch[-1][0].weight = 1
+        self._inflight += 1
+        pending.extend(it for it, _, _ in batch)
 
     def _handle(self, err: DumpFormatError) -> None:
         self.errors.append(err)
@@ -581,11 +642,18 @@ class DumpReader:
             warnings.warn(str(err), UserWarning, stacklevel=3)
 
     def _finish(self, p: _Pending) -> Frame | None:
+        self._inflight -= p.weight
         if p.error is not None:
             self._handle(p.error)
             return None
         try:
-            arrs = [f.result() for f in p.parts]
+            if p.batch is not None:
+                res = p.batch[0].result()[p.batch[1]]
+                if isinstance(res, DumpFormatError):
+                    raise res
+                arrs = [res]
+            else:
+                arrs = [f.result() for f in p.parts]
         except DumpFormatError as err:
             self._handle(err)
             return None
@@ -605,7 +673,8 @@ class DumpReader:
                      boundary=m["boundary"], tilt=m["tilt"], time=m["time"],
                      source=m["source"], line=m["line"])
 
-    def _cut(self, path: Path, pool: ThreadPoolExecutor) -> Iterator[_Pending]:
+    def _cut(self, path: Path) -> Iterator[tuple[_Pending, bytes, int]]:
+        """Frames of one file as (frame, numeric block, line of its first atom)."""
         sc = _FileScanner(path, self.chunk_size, self.use_mmap)
         try:
             while True:
@@ -617,15 +686,11 @@ class DumpReader:
                     names = meta["names"]
                     block, line0 = sc.take_block(meta["natoms"])
                 except DumpFormatError as err:
-                    yield _Pending(meta={}, names=[], error=err)
+                    yield _Pending(meta={}, names=[], error=err), b"", 0
                     sc.resync()
                     continue
                 sc.release()
-                item = _Pending(meta=meta, names=names)
-                for piece, n, off in _split_block(block, meta["natoms"]):
-                    item.parts.append(pool.submit(_parse_part, piece, n, len(names),
-                                                  sc.path, line0 + off))
-                yield item
+                yield _Pending(meta=meta, names=names), block, line0
         finally:
             sc.close()
 

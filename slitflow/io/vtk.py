@@ -211,6 +211,10 @@ def write_pvd(frames: Iterable[Frame], out_dir: str | os.PathLike, *,
         for extra in ("barrier.vtp", f"{name}.pvd", "case.pvd"):
             if (stage / extra).exists():
                 os.replace(stage / extra, out / extra)
+        keep = {Path(rel).name for _, _, rel in entries}
+        for old in (out / name).glob(f"{name}_*.vtp"):  # pieces of an earlier, longer series
+            if old.name not in keep:
+                old.unlink()
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         if created:
