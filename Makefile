@@ -1,5 +1,5 @@
 # slitflow: two commands on a fresh Debian 12 machine.
-#   make demo   installs what is missing, then prepares the demo study and checks every deck
+#   make demo   installs what is missing, then prepares, runs and reports the demo study
 #   make test   installs what is missing, then runs ruff and the test suite
 # Root installs Debian packages directly; other users need sudo.
 
@@ -41,7 +41,10 @@ $(VENV)/.installed: pyproject.toml
 	@touch $@
 
 demo: deps
-	$(VENV)/bin/slitflow prepare --preset demo --out runs/demo --check
+	$(VENV)/bin/slitflow prepare --preset demo --out runs/demo
+	$(VENV)/bin/slitflow run runs/demo
+	$(VENV)/bin/slitflow report runs/demo
+	@echo "demo report: runs/demo/report.md (ParaView: runs/demo/<case>/vtk/*.pvd)"
 
 test: deps test-debs
 	$(VENV)/bin/ruff check .

@@ -37,6 +37,7 @@ FILES = {
     "passed_particles": "post/passed_particles.txt",
     "restart": "restart/restart_*.bin",
     "final_restart": "restart/final.bin",
+    "restart_book": "restart/book.txt",
 }
 
 
@@ -144,7 +145,9 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool) -> dic
         "barrier_text": deck.trusted(barrier_text(barrier).replace(",", "")),
         "gauge": {"x": gauge_x},
         "sink": ({"distance": run["delete_distance"]} if run["delete_distance"] > 0 else None),
-        "lost": "warn" if not g["lid"] else "error",
+        # grains deleted by the sink count as "lost" for LIGGGHTS; without a lid grains may
+        # overtop and leave the box: neither is an error then (the books are kept by id)
+        "lost": "warn" if (not g["lid"] or run["delete_distance"] > 0) else "error",
         "files": FILES,
     }
 

@@ -26,7 +26,11 @@ def rows(study_dir: Path) -> list[dict]:
         st = read_status(Path(study_dir) / c.get("dir", c["id"])) or {
             "id": c["id"], "state": "pending", "reason": None}
         out.append(st)
-    return out
+    from slitflow.runner import slurm
+
+    overlay = slurm.status_overlay(study_dir)  # {} without a Slurm call if never submitted
+    return [dict(st, state=overlay[st["id"]]["state"], slurm=overlay[st["id"]])
+            if st["id"] in overlay else st for st in out]
 
 
 def run(args: argparse.Namespace) -> int:
@@ -34,14 +38,14 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(sts, indent=2))
         return 0
-    print(f"{'case':24s} {'state':8s} {'reason':12s} {'sim time [s]':>16s} {'wall':>8s} "
+    print(f"{'case':24s} {'state':10s} {'reason':12s} {'sim time [s]':>16s} {'wall':>8s} "
           f"{'restarts':>8s}  error")
     for st in sts:
         tgt = st.get("target_step")
         sim = f"{st.get('sim_time') or 0:.3f}"
         if tgt:
             sim += f" ({100.0 * (st.get('step') or 0) / tgt:.0f}%)"
-        print(f"{st['id']:24s} {st['state']:8s} {st.get('reason') or '-':12s} {sim:>16s} "
+        print(f"{st['id']:24s} {st['state']:10s} {st.get('reason') or '-':12s} {sim:>16s} "
               f"{hms(st.get('wall_time_s')):>8s} {st.get('restarts', 0):>8d}  "
               f"{st.get('error') or ''}")
     counts: dict[str, int] = {}

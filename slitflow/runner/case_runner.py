@@ -161,6 +161,11 @@ def _attempt(case_dir: Path, variables: dict, deck: str, np: int, thermo: Thermo
             kill_group(proc)  # an exception in the supervisor: never leave LIGGGHTS running
         proc.wait()
         log.flush()
+    if why is None and proc.returncode != 0 and (
+            stop.is_set() or proc.returncode == -signal.SIGTERM):
+        # a signal sent to the whole job (Slurm's time limit, scancel) may kill LIGGGHTS
+        # before our own handler sets ``stop``: that is an interruption, resumable
+        why = "interrupted"
     return proc.returncode, "".join(out), why
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from slitflow import liggghts
 from slitflow.errors import UserError
-from slitflow.runner import case_runner
+from slitflow.runner import case_runner, slurm
 from slitflow.runner.local import StudyLock, load_study, plan, run_pool, select_cases
 from slitflow.runner.progress import Progress, hms
 
@@ -46,6 +46,7 @@ def add_parser(sub) -> None:
     out.add_argument("--quiet", "-q", action="store_true", help="print only the final summary")
     p.add_argument("--interval", type=float, default=30.0, metavar="SECONDS",
                    help="seconds between progress summaries with --plain (default 30)")
+    slurm.add_arguments(p)  # --backend --partition --time --max-parallel --sbatch-arg --dry-run
     p.set_defaults(func=run)
 
     rc = sub.add_parser("run-case", help=argparse.SUPPRESS,
@@ -55,6 +56,8 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.backend == "slurm":
+        return slurm.run_args(args)  # takes the study lock itself
     study_dir = args.study_dir
     study = load_study(study_dir)
     if args.np < 1:
