@@ -183,12 +183,19 @@ def _count(block: bytes, byte: int) -> int:
     return int(np.count_nonzero(np.frombuffer(block, dtype=np.uint8) == byte))
 
 
-def _parse_fast(block: bytes, nrows: int, ncols: int) -> np.ndarray | None:
-    """pandas' C tokenizer on a block of ``nrows`` complete lines; ``None`` if not trustworthy."""
+Cols = list[np.ndarray]  # one 1-D float64 array per dump column
+
+
+def _parse_fast(block: bytes, nrows: int, ncols: int) -> Cols | None:
+    """pandas' C tokenizer on a block of ``nrows`` complete lines; ``None`` if not trustworthy.
+
+    Returns the columns pandas made, without the copy ``DataFrame.to_numpy`` would make to
+    consolidate them (measured: ~25 % of the parse time).
+    """
     import pandas as pd
 
     if nrows == 0:
-        return np.empty((0, ncols))
+        return [np.empty(0) for _ in range(ncols)]
     nsp = _count(block, 32)
     trailing = block[-2:-1] == b" "
     if nsp != nrows * (ncols if trailing else ncols - 1) or b"\t" in block or b"\r" in block:
@@ -200,13 +207,23 @@ def _parse_fast(block: bytes, nrows: int, ncols: int) -> np.ndarray | None:
         )
     except (ValueError, pd.errors.ParserError):
         return None
-    arr = df.to_numpy(dtype=np.float64)
-    if arr.shape != (nrows, ncols):
+    if df.shape != (nrows, ncols):
         return None
-    return arr
+    cols = []
+    for j in range(ncols):
+        c = df.iloc[:, j].to_numpy()
+        if c.dtype != np.float64:
+            return None
+        if not c.flags.writeable:  # pandas' copy-on-write view; the frame is discarded here
+            try:
+                c.flags.writeable = True
+            except ValueError:
+                c = c.copy()
+        cols.append(c)
+    return cols
 
 
-def _parse_slow(block: bytes, ncols: int, path: str, line0: int) -> np.ndarray:
+def _parse_slow(block: bytes, ncols: int, path: str, line0: int) -> Cols:
     """Line-by-line reference parser: exact, accepts ``nan``/``inf``, names the bad line."""
     lines = block.split(b"\n")
     if lines and lines[-1] == b"":
@@ -224,10 +241,10 @@ def _parse_slow(block: bytes, ncols: int, path: str, line0: int) -> np.ndarray:
         except ValueError:
             raise DumpFormatError(path, line0 + i, f"not a number in atom line: {_show(ln)}") \
                 from None
-    return out
+    return [np.ascontiguousarray(out[:, j]) for j in range(ncols)]
 
 
-def _parse_part(block: bytes, nrows: int, ncols: int, path: str, line0: int) -> np.ndarray:
+def _parse_part(block: bytes, nrows: int, ncols: int, path: str, line0: int) -> Cols:
     arr = _parse_fast(block, nrows, ncols)
     if arr is None:
         arr = _parse_slow(block, ncols, path, line0)
@@ -235,13 +252,14 @@ def _parse_part(block: bytes, nrows: int, ncols: int, path: str, line0: int) -> 
 
 
 def _parse_batch(blocks: list[bytes], nrows: list[int], ncols: int, paths: list[str],
-                 line0s: list[int]) -> list[np.ndarray | DumpFormatError]:
+                 line0s: list[int]) -> list[Cols | DumpFormatError]:
     """Several small frames in one pandas call; per-frame fallback finds the broken one."""
-    arr = _parse_fast(b"".join(blocks), sum(nrows), ncols)
-    if arr is not None:
+    cols = _parse_fast(b"".join(blocks), sum(nrows), ncols)
+    if cols is not None:
         cuts = np.cumsum(nrows)[:-1]
-        return np.split(arr, cuts)
-    out: list[np.ndarray | DumpFormatError] = []
+        split = [np.split(c, cuts) for c in cols]
+        return [[split[j][k] for j in range(ncols)] for k in range(len(blocks))]
+    out: list[Cols | DumpFormatError] = []
     for block, n, path, line0 in zip(blocks, nrows, paths, line0s, strict=True):
         try:
             out.append(_parse_part(block, n, ncols, path, line0))
@@ -657,7 +675,8 @@ class DumpReader:
         except DumpFormatError as err:
             self._handle(err)
             return None
-        data = arrs[0] if len(arrs) == 1 else np.concatenate(arrs)
+        data = arrs[0] if len(arrs) == 1 else [np.concatenate(cs) for cs in zip(*arrs,
+                                                                                 strict=True)]
         m = p.meta
         keep = self.columns if self.columns is not None else p.names
         cols: dict[str, np.ndarray] = {}
@@ -667,8 +686,8 @@ class DumpReader:
             except ValueError:
                 raise KeyError(f"{m['source']}:{m['line']}: no column {name!r} in dump "
                                f"(has {' '.join(p.names)})") from None
-            c = data[:, j]
-            cols[name] = c.astype(np.int64) if name in INT_COLUMNS else np.ascontiguousarray(c)
+            c = data[j]
+            cols[name] = c.astype(np.int64) if name in INT_COLUMNS else c
         return Frame(timestep=m["timestep"], natoms=m["natoms"], box=m["box"], columns=cols,
                      boundary=m["boundary"], tilt=m["tilt"], time=m["time"],
                      source=m["source"], line=m["line"])
