@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import warnings
 from pathlib import Path
@@ -19,6 +20,17 @@ liggghts_case = io_fixtures.liggghts_case  # the session fixture (real LIGGGHTS 
 pytestmark = pytest.mark.liggghts
 
 STEPS = list(range(0, 22001, 1000))
+
+
+@pytest.fixture(autouse=True, params=["c-kernel", "pandas"])
+def backend(request, monkeypatch):
+    """Every test runs with the compiled kernel and with the pandas fallback."""
+    from slitflow.io import _cparse
+
+    if request.param == "c-kernel" and _cparse.kernel() is None:
+        pytest.skip("no C compiler: the compiled kernel is unavailable (pandas is used)")
+    monkeypatch.setattr(dump, "USE_C_KERNEL", request.param == "c-kernel")
+    return request.param
 
 
 def _reference(path: Path) -> list[tuple[int, np.ndarray]]:
@@ -274,7 +286,7 @@ print(frames, rows, (r1 - r0) // 1024)
 """
 
 
-def test_memory_stays_bounded(liggghts_case, tmp_path):
+def test_memory_stays_bounded(liggghts_case, tmp_path, backend):
     """A 60 MB dump (LIGGGHTS frames repeated) is streamed: peak RSS grows far less than that."""
     import subprocess
     import sys
@@ -291,8 +303,9 @@ def test_memory_stays_bounded(liggghts_case, tmp_path):
                 rows += int(rest.split(b"\n")[1])
                 nframes += 1
     size_mb = big.stat().st_size / 2**20
+    env = dict(os.environ, SLITFLOW_CPARSER="1" if backend == "c-kernel" else "0")
     out = subprocess.run([sys.executable, "-c", MEM_PROBE, str(big), "raise"], check=True,
-                         capture_output=True, text=True, timeout=300).stdout.split()
+                         capture_output=True, text=True, timeout=300, env=env).stdout.split()
     assert [int(out[0]), int(out[1])] == [nframes, rows]
     # measured: ~10 MB; ~65 MB if the consumed pages were kept (the whole file)
     assert int(out[2]) < size_mb / 2, f"peak RSS grew {out[2]} MB for a {size_mb:.0f} MB dump"

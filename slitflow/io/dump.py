@@ -19,14 +19,18 @@ may hold zero atoms and the count may change from frame to frame (grains deleted
 
 Why it is built this way
 ------------------------
-* **Bounded memory.** The file is read in chunks; only the frame being cut out and the few frames
-  being parsed are held, so a 10 GB dump needs about as much RAM as a handful of its frames.
+* **Bounded memory.** The file is memory-mapped and the pages already consumed are handed back
+  to the kernel every 32 MB (or, if it cannot be mapped, read in chunks); only the frames being
+  parsed are held, so a 10 GB dump needs about as much RAM as a handful of its frames
+  (``tests/test_io_dump.py::test_memory_stays_bounded``).
 * **Speed.** Header lines are handled in Python (a few per frame), but the numeric block of a frame
-  -- nearly all bytes of the file -- is cut out with ``bytes.find`` and handed in pieces of a few
-  MB to pandas' C tokenizer, which releases the GIL, on a small thread pool. Measured on two
-  cores this beats a single ``pandas.read_csv`` of the whole file (see
-  ``benchmarks/bench_dump_parser.py``); ``np.fromstring``, ``np.loadtxt`` and
-  ``np.array(block.split())`` were measured and are 2-4x slower.
+  -- nearly all bytes of the file -- is cut out with ``find`` and handed to pandas' C tokenizer,
+  which releases the GIL, on a small thread pool: big frames in pieces of 4 MB, small frames
+  batched into ~1 MB jobs (pandas costs ~1 ms per call). Measured alternatives on the same
+  blocks: ``np.loadtxt`` ~0.6x, ``np.fromstring(sep=" ")`` ~0.4x, ``np.array(block.split())``
+  ~0.3x, ``pyarrow.csv`` (single-threaded) ~1.0x, a vectorised numpy tokenizer <1x; pandas is
+  the fastest C parser available without compiling, and two threads are what beats a single
+  ``pandas.read_csv`` or OVITO (``benchmarks/bench_dump_parser.py``).
 * **Trust but verify.** The fast path is accepted only if the number of rows and the number of
   separators match what the header promises; anything else (garbage, a missing or extra value,
   ``nan``, double spaces) goes to a slow line-by-line parser that either reads it correctly or
@@ -53,6 +57,7 @@ from typing import Literal
 
 import numpy as np
 
+from slitflow.io import _cparse
 from slitflow.io.errors import DumpFormatError
 
 __all__ = [
@@ -72,6 +77,8 @@ INT_COLUMNS = frozenset({"id", "type", "mol", "proc", "procp1", "ix", "iy", "iz"
 _CHUNK = 16 << 20  # bytes read at a time
 _PART = 4 << 20  # numeric block piece handed to one worker
 _RELEASE = 32 << 20  # give consumed mmap pages back every this many bytes
+#: Use the compiled kernel of :mod:`slitflow.io._cparse` when it can be built (else pandas).
+USE_C_KERNEL = True
 _BATCH = 1 << 20  # small frames are parsed together in jobs of about this size
 _MAX_BATCH = 256
 _TIMESTEP = b"ITEM: TIMESTEP"
@@ -192,10 +199,13 @@ def _parse_fast(block: bytes, nrows: int, ncols: int) -> Cols | None:
     Returns the columns pandas made, without the copy ``DataFrame.to_numpy`` would make to
     consolidate them (measured: ~25 % of the parse time).
     """
-    import pandas as pd
-
     if nrows == 0:
         return [np.empty(0) for _ in range(ncols)]
+    fn = _cparse.kernel() if USE_C_KERNEL else None
+    if fn is not None:
+        return _cparse.parse(fn, block, nrows, ncols)[0]  # None: the slow path names the line
+    import pandas as pd
+
     nsp = _count(block, 32)
     trailing = block[-2:-1] == b" "
     if nsp != nrows * (ncols if trailing else ncols - 1) or b"\t" in block or b"\r" in block:
@@ -244,28 +254,38 @@ def _parse_slow(block: bytes, ncols: int, path: str, line0: int) -> Cols:
     return [np.ascontiguousarray(out[:, j]) for j in range(ncols)]
 
 
-def _parse_part(block: bytes, nrows: int, ncols: int, path: str, line0: int) -> Cols:
+def _parse_part(block: bytes, nrows: int, ncols: int, path: str, line0: int,
+                ints: tuple[int, ...] = ()) -> Cols:
+    """Parse one block in a worker; the integer columns (``ints``) come back as int64."""
     arr = _parse_fast(block, nrows, ncols)
     if arr is None:
         arr = _parse_slow(block, ncols, path, line0)
+    for j in ints:
+        arr[j] = arr[j].astype(np.int64)
     return arr
 
 
 def _parse_batch(blocks: list[bytes], nrows: list[int], ncols: int, paths: list[str],
-                 line0s: list[int]) -> list[Cols | DumpFormatError]:
+                 line0s: list[int], ints: tuple[int, ...] = ()) -> list[Cols | DumpFormatError]:
     """Several small frames in one pandas call; per-frame fallback finds the broken one."""
     cols = _parse_fast(b"".join(blocks), sum(nrows), ncols)
     if cols is not None:
+        for j in ints:
+            cols[j] = cols[j].astype(np.int64)
         cuts = np.cumsum(nrows)[:-1]
         split = [np.split(c, cuts) for c in cols]
         return [[split[j][k] for j in range(ncols)] for k in range(len(blocks))]
     out: list[Cols | DumpFormatError] = []
     for block, n, path, line0 in zip(blocks, nrows, paths, line0s, strict=True):
         try:
-            out.append(_parse_part(block, n, ncols, path, line0))
+            out.append(_parse_part(block, n, ncols, path, line0, ints))
         except DumpFormatError as err:
             out.append(err)
     return out
+
+
+def _ints(names: list[str]) -> tuple[int, ...]:
+    return tuple(j for j, n in enumerate(names) if n in INT_COLUMNS)
 
 
 def _show(line: bytes, n: int = 60) -> str:
@@ -611,7 +631,7 @@ class DumpReader:
                                 for piece, n, off in _split_block(block, item.meta["natoms"]):
                                     item.parts.append(pool.submit(
                                         _parse_part, piece, n, len(item.names),
-                                        item.meta["source"], line0 + off))
+                                        item.meta["source"], line0 + off, _ints(item.names)))
                             item.weight = len(item.parts)
                             pending.append(item)
                             self._inflight += item.weight
@@ -640,12 +660,12 @@ class DumpReader:
         if len(batch) == 1:
             item, block, line0 = batch[0]
             item.parts = [pool.submit(_parse_part, block, item.meta["natoms"], ncols,
-                                      item.meta["source"], line0)]
+                                      item.meta["source"], line0, _ints(item.names))]
         else:
             fut = pool.submit(_parse_batch, [b for _, b, _ in batch],
                               [it.meta["natoms"] for it, _, _ in batch], ncols,
                               [it.meta["source"] for it, _, _ in batch],
-                              [ln for _, _, ln in batch])
+                              [ln for _, _, ln in batch], _ints(batch[0][0].names))
             for k, (item, _, _) in enumerate(batch):
                 item.batch = (fut, k)
         batch[-1][0].weight = 1
@@ -687,7 +707,9 @@ class DumpReader:
                 raise KeyError(f"{m['source']}:{m['line']}: no column {name!r} in dump "
                                f"(has {' '.join(p.names)})") from None
             c = data[j]
-            cols[name] = c.astype(np.int64) if name in INT_COLUMNS else c
+            if name in INT_COLUMNS and c.dtype != np.int64:
+                c = c.astype(np.int64)
+            cols[name] = c
         return Frame(timestep=m["timestep"], natoms=m["natoms"], box=m["box"], columns=cols,
                      boundary=m["boundary"], tilt=m["tilt"], time=m["time"],
                      source=m["source"], line=m["line"])
