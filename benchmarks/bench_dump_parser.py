@@ -15,7 +15,8 @@ What it does:
 3. Times, best of ``--repeat``:
 
    * ``slitflow.io.iter_frames`` (default threads = up to 2) and with ``threads=1``: every frame
-     split into named numpy columns, ``id``/``type`` as int64, errors checked.
+     split into named numpy columns, ``id``/``type`` as int64, errors checked; then again with
+     the pandas backend it falls back to when no C compiler is available.
    * ``pandas.read_csv`` with every advantage: C engine, ``dtype=float64``,
      ``na_filter=False``, ``usecols`` to drop the empty column the trailing space makes, and
      ``skiprows`` = the set of header line numbers, *computed outside the timed region* from the
@@ -173,10 +174,20 @@ def main(argv: list[str] | None = None) -> int:
             rows += len(fr["x"])
         return rows
 
-    for label, th in (("slitflow (iter_frames)", None), ("slitflow, threads=1", 1)):
+    from slitflow.io import _cparse, dump
+
+    kernel = _cparse.kernel() is not None
+    print(f"slitflow backend: {'compiled kernel' if kernel else 'pandas (no C compiler)'}")
+    runs = [("slitflow (iter_frames)", None, True), ("slitflow, threads=1", 1, True),
+            ("slitflow, pandas backend", None, False)]
+    for label, th, use_c in runs:
+        if use_c and not kernel:
+            continue
+        dump.USE_C_KERNEL = use_c
         t, rows = best(lambda th=th: slitflow_run(th), args.repeat)
         assert rows == nrows, (rows, nrows)
         results[label] = (t, rows)
+    dump.USE_C_KERNEL = True
 
     import pandas as pd
 
@@ -206,7 +217,7 @@ def main(argv: list[str] | None = None) -> int:
         assert rows == nrows, (rows, nrows)
         results["ovito.io.import_file"] = (t, rows)
 
-    ref = results["slitflow (iter_frames)"][0]
+    ref = next(iter(results.values()))[0]
     print(f"\n{'reader':30s} {'seconds':>8s} {'MB/s':>8s} {'M rows/s':>9s} {'slitflow x':>11s}")
     for label, (t, rows) in results.items():
         print(f"{label:30s} {t:8.2f} {size / t / 1e6:8.1f} {rows / t / 1e6:9.2f} "

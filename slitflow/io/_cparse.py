@@ -3,7 +3,7 @@
 Why it exists: the issue asks for a parser faster than ``pandas.read_csv`` and OVITO. pandas'
 tokenizer spends half its time splitting fields into NUL-terminated strings before converting
 them; a direct digit loop does both in one pass. Measured on this project's LIGGGHTS dumps, one
-core, same run: this kernel ~4-5x pandas' C engine. It is ~100 lines of C, compiled once with
+core, same run: this kernel ~3x pandas' C engine. It is ~100 lines of C, compiled once with
 the system C compiler into the user cache (``$XDG_CACHE_HOME/slitflow``), loaded with
 :mod:`ctypes` (which releases the GIL, so the thread pool scales), and verified: every number
 it returns is the correctly rounded double of its text -- the fast path is Clinger's exact case

@@ -24,13 +24,13 @@ Why it is built this way
   parsed are held, so a 10 GB dump needs about as much RAM as a handful of its frames
   (``tests/test_io_dump.py::test_memory_stays_bounded``).
 * **Speed.** Header lines are handled in Python (a few per frame), but the numeric block of a frame
-  -- nearly all bytes of the file -- is cut out with ``find`` and handed to pandas' C tokenizer,
-  which releases the GIL, on a small thread pool: big frames in pieces of 4 MB, small frames
-  batched into ~1 MB jobs (pandas costs ~1 ms per call). Measured alternatives on the same
-  blocks: ``np.loadtxt`` ~0.6x, ``np.fromstring(sep=" ")`` ~0.4x, ``np.array(block.split())``
-  ~0.3x, ``pyarrow.csv`` (single-threaded) ~1.0x, a vectorised numpy tokenizer <1x; pandas is
-  the fastest C parser available without compiling, and two threads are what beats a single
-  ``pandas.read_csv`` or OVITO (``benchmarks/bench_dump_parser.py``).
+  -- nearly all bytes of the file -- is cut out with ``find`` and parsed on a small thread pool
+  (big frames in pieces of 4 MB, small frames batched into ~1 MB jobs) by a compiled kernel
+  (:mod:`slitflow.io._cparse`: one pass, exact doubles, GIL released; built once with the system C
+  compiler) or, without a compiler, by pandas' C tokenizer (which also releases the GIL).
+  Measured on the same blocks, one core: kernel ~3x pandas; ``np.loadtxt`` ~0.6x pandas,
+  ``np.fromstring(sep=" ")`` ~0.4x, ``np.array(block.split())`` ~0.3x, ``pyarrow.csv`` ~1.0x.
+  Whole-file figures against ``pandas.read_csv`` and OVITO: ``benchmarks/bench_dump_parser.py``.
 * **Trust but verify.** The fast path is accepted only if the number of rows and the number of
   separators match what the header promises; anything else (garbage, a missing or extra value,
   ``nan``, double spaces) goes to a slow line-by-line parser that either reads it correctly or
