@@ -24,8 +24,10 @@ pytestmark = [pytest.mark.slow, pytest.mark.liggghts]
 
 FOUR = 'preset = "smoke"\n[sweep]\nslit_over_r = [3.0, 4.0, 5.0]\n'
 # one case that runs long enough to be killed mid-run, with a restart file every simulated second
-LONG = ('preset = "smoke"\n[sweep]\nslit_over_r = [4.0]\n[run]\nend_time = 20.0\n'
-        'halt_time = 0.0\n[output]\nrestart_interval = 1.0\n')
+# Long enough (about a minute of wall time on an idle machine) that the forced time-out always
+# lands before the case ends: Slurm enforces time limits on a timer of its own.
+LONG = ('preset = "smoke"\n[sweep]\nslit_over_r = [4.0]\n[run]\nend_time = 80.0\n'
+        'halt_time = 0.0\n[output]\nrestart_interval = 0.5\ndump_interval = 1.0\n')
 FINAL = {"COMPLETED", "FAILED", "TIMEOUT", "CANCELLED", "NODE_FAIL", "OUT_OF_MEMORY",
          "BOOT_FAIL", "DEADLINE", "PREEMPTED"}
 
