@@ -44,7 +44,7 @@ demo: deps
 	$(VENV)/bin/slitflow prepare --preset demo --out runs/demo
 	$(VENV)/bin/slitflow run runs/demo
 	$(VENV)/bin/slitflow report runs/demo
-	@echo "demo report: runs/demo/report.md (ParaView: runs/demo/<case>/vtk/*.pvd)"
+	@echo "demo report: runs/demo/report.md (ParaView: runs/demo/<case>/paraview/case.pvd)"
 
 test: deps test-debs
 	$(VENV)/bin/ruff check .
