@@ -1,7 +1,7 @@
 """Benchmark of `slitflow run` (not a test; run it by hand, numbers go into the issue note).
 
 1. Runner overhead: one demo case, the same deck run by bare ``liggghts -in in.slitflow``
-   (stdout to a file) and by ``slitflow run-case`` (the per-case runner every backend uses),
+   (stdout to a file) and by ``slitflow run STUDY --case ID`` on a one-case copy of the study,
    alternated ``--repeat`` times; the ratio of the fastest wall times. Goal: < 1.02.
 2. Halt saving: the demo study run with its halt criterion (as prepared) and a copy with
    ``halt_time = 0`` (fixed duration to ``end_time``), each with ``slitflow run --jobs J``.
@@ -46,8 +46,17 @@ def overhead(study: Path, case: str, repeat: int, work: Path) -> dict:
         with open(a / "stdout.txt", "w") as out:
             bare.append(sh(["liggghts", "-in", "in.slitflow", "-log", "log.liggghts",
                             "-echo", "none"], cwd=a, stdout=out, stderr=subprocess.STDOUT))
-        b = fresh_copy(study / case, work / "runner")
-        runner.append(sh([*SLITFLOW, "run-case", str(b)], stdout=subprocess.DEVNULL))
+        # the whole `slitflow run` (study lock, pool, progress, per-case runner) on a
+        # one-case copy of the study
+        sdir = work / "runner"
+        if sdir.exists():
+            shutil.rmtree(sdir)
+        sdir.mkdir()
+        for name in ("study.json", "study.toml"):
+            shutil.copy2(study / name, sdir / name)
+        b = fresh_copy(study / case, sdir / case)
+        runner.append(sh([*SLITFLOW, "run", str(sdir), "--case", case, "--quiet"],
+                         stdout=subprocess.DEVNULL))
         st = json.loads((b / "status.json").read_text())
         assert st["state"] == "done", st
     return {"case": case, "bare_s": bare, "runner_s": runner, "steps": st["step"],
