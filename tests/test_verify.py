@@ -22,7 +22,7 @@ pytestmark = [pytest.mark.liggghts,
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     work = tmp_path_factory.mktemp("verify")
-    names = ("hertz_pw", "paper_linear", "restitution", "oblique", "spin", "rolling")
+    names = ("hertz_pw", "paper_linear", "restitution", "oblique", "spin", "rolling", "column")
     return {n: run_benchmark(BENCHMARKS[n], False, work) for n in names}
 
 
@@ -72,6 +72,21 @@ def test_rolling_deceleration_is_five_sevenths_mu_r_g(results):
     r = _rows(results, "rolling")["deceleration (cdt)"]
     assert r.theory == pytest.approx(5 / 7 * 0.1356 * 9.81)
     assert r.liggghts == pytest.approx(r.theory, rel=0.01)
+
+
+def test_column_floor_carries_the_weight_and_cdt_chatters(results):
+    """Benchmark 9 (fast: CDT, 3 spheres): the floor force, read from LIGGGHTS' wall fix
+    (store_force) and the kernel's wall contacts, equals 3 m g; CDT leaves a small but non-zero
+    chatter energy (its torque does not vanish as w -> 0) and the column stays upright."""
+    rows = _rows(results, "column")
+    f = rows["floor_force (cdt)"]
+    m = math.pi / 6 * 0.1**3 * 2500.0
+    assert f.theory == pytest.approx(3 * m * 9.81)
+    assert f.liggghts == pytest.approx(f.theory, rel=0.01)
+    assert f.kernel == pytest.approx(f.liggghts, rel=0.005)
+    e = rows["residual_energy (cdt)"]
+    assert 0.0 < e.liggghts < 1e-3 * e._scale()
+    assert rows["lateral_drift (cdt)"].liggghts < 0.05 * 0.05
 
 
 def test_cli_writes_csv_markdown_and_figure(tmp_path):

@@ -29,7 +29,8 @@ def _dot(a, b):
 @dataclass
 class Trajectory:
     """Frames recorded every ``every`` steps (step 0 is the state after setup), like a
-    ``dump custom ... id x y z vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz``."""
+    ``dump custom ... id x y z vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz``; ``fwall``
+    is the summed force of all walls on each sphere (``fix wall/gran ... store_force yes``)."""
 
     step: list = field(default_factory=list)
     x: list = field(default_factory=list)
@@ -37,10 +38,11 @@ class Trajectory:
     f: list = field(default_factory=list)
     omega: list = field(default_factory=list)
     torque: list = field(default_factory=list)
+    fwall: list = field(default_factory=list)
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {k: np.asarray(getattr(self, k)) for k in
-                ("step", "x", "v", "f", "omega", "torque")}
+                ("step", "x", "v", "f", "omega", "torque", "fwall")}
 
 
 class Simulation:
@@ -68,6 +70,7 @@ class Simulation:
         self.liggghts = liggghts
         self.f = np.zeros_like(self.x)
         self.torque = np.zeros_like(self.x)
+        self.fwall = np.zeros_like(self.x)
         self.hist: dict[tuple, np.ndarray] = {}
         self.steps = 0
 
@@ -107,11 +110,13 @@ class Simulation:
             np.add.at(tq, j, tj)
         for k, key in enumerate(keys):
             self.hist[key] = np.concatenate([shear[k], roll_hist[k]])
+        return force
 
     def compute_forces(self, update: bool = True):
         """Evaluate all contact forces and torques plus gravity into ``self.f``/``self.torque``."""
         f = np.zeros_like(self.x)
         tq = np.zeros_like(self.x)
+        fwall = np.zeros_like(self.x)
         live = set()
         rad, m = self.radius, self.mass
         i, j = sphere_pairs(self.x, rad)
@@ -147,14 +152,15 @@ class Simulation:
                 wr_roll, arm = wr_s, cr   # LIGGGHTS' wall branch: scaled spin, arm r - d/2
             else:
                 wr_roll, arm = self.omega[i], rad[i]
-            self._contact(self.law_pw, keys, i, None, delta, overlap, r, self.v[i], wr_s,
-                          m[i], rad[i], cr, None, wr_roll, arm, 1.4 * m[i] * rad[i] ** 2,
-                          update, f, tq)
+            force = self._contact(self.law_pw, keys, i, None, delta, overlap, r, self.v[i],
+                                  wr_s, m[i], rad[i], cr, None, wr_roll, arm,
+                                  1.4 * m[i] * rad[i] ** 2, update, f, tq)
+            np.add.at(fwall, i, force)
         for key in [k for k in self.hist if k not in live]:
             del self.hist[key]
         if self.gravity is not None:
             f += m[:, None] * self.gravity[None, :]
-        self.f, self.torque = f, tq
+        self.f, self.torque, self.fwall = f, tq, fwall
 
     # ---- time stepping ----------------------------------------------------------------
     def setup(self):
@@ -176,6 +182,7 @@ class Simulation:
         traj.f.append(self.f.copy())
         traj.omega.append(self.omega.copy())
         traj.torque.append(self.torque.copy())
+        traj.fwall.append(self.fwall.copy())
 
     def run(self, steps: int, every: int = 1) -> dict[str, np.ndarray]:
         """Setup, then ``steps`` steps, recording every ``every`` steps; returns the frames."""

@@ -82,6 +82,22 @@ def oblique(points, path: Path) -> Path:
     return _save(fig, path)
 
 
+def column(curves, path: Path) -> Path:
+    """Static column: floor force over the weight, and kinetic energy over the input, vs time."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6, 6), sharex=True)
+    for c in curves:
+        style = "-" if "LIGGGHTS" in c["label"] else "--"
+        ax1.plot(c["t"], c["force"], style, lw=1.2, label=c["label"])
+        ax2.semilogy(c["t"], np.maximum(c["energy"], 1e-12), style, lw=1.2, label=c["label"])
+    ax1.axhline(1.0, color="0.6", ls=":", lw=1)
+    ax1.set_ylabel("floor force / (N m g)")
+    ax2.set_ylabel("(kinetic + rotational) / E0")
+    ax2.set_xlabel("time [s]")
+    ax1.set_title("Static column: LIGGGHTS (solid), kernel (dashed)")
+    ax1.legend(fontsize=7)
+    return _save(fig, path)
+
+
 def write_all(plots: dict, out: Path) -> list[Path]:
     out = Path(out)
     made = []
@@ -91,4 +107,6 @@ def write_all(plots: dict, out: Path) -> list[Path]:
         made.append(restitution(plots["restitution"], out / "restitution.png"))
     if plots.get("oblique"):
         made.append(oblique(plots["oblique"], out / "oblique.png"))
+    if plots.get("column"):
+        made.append(column(plots["column"], out / "column.png"))
     return made

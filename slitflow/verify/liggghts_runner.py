@@ -3,7 +3,8 @@
 The deck (``templates/verify/benchmark.j2``) includes ``templates/partials/contact.j2``, the
 partial every study deck uses, with :func:`slitflow.contact.contact_settings` output, so the
 law verified is the law the studies run. The trajectory comes back from a full-precision
-``dump custom`` (``%.17g``).
+``dump custom`` (``%.17g``); with a floor, a second dump carries the floor's force on each sphere
+(``store_force yes``, the per-atom property ``force_floor``) as ``fwall``.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from slitflow.verify.scenario import Scenario
 
 LIGGGHTS = os.environ.get("SLITFLOW_LIGGGHTS", "liggghts")
 DUMP = "traj.dump"
+WALLDUMP = "wall.dump"
 
 
 class LiggghtsError(RuntimeError):
@@ -45,6 +47,7 @@ def deck_text(scn: Scenario) -> str:
         "gravity": float(scn.gravity),
         "every": scn.every,
         "dumpfile": DUMP,
+        "walldump": WALLDUMP,
         "steps": scn.steps,
     }
     return render("verify/benchmark.j2", context)
@@ -56,8 +59,8 @@ def _write_atomic(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def read_dump(path: Path, natoms: int) -> dict[str, np.ndarray]:
-    """Parse a ``dump custom`` of id x y z vx vy vz fx fy fz omegax.. tqx.. (sorted by id)."""
+def _dump_table(path: Path, natoms: int, ncols: int) -> tuple[list[int], np.ndarray]:
+    """Timesteps and a (frames, natoms, ncols) array of a ``dump custom`` sorted by id."""
     steps, rows = [], []
     with open(path) as fh:
         lines = fh.read().split("\n")
@@ -72,7 +75,12 @@ def read_dump(path: Path, natoms: int) -> dict[str, np.ndarray]:
             k += 1 + natoms
         else:
             k += 1
-    data = np.array(" ".join(rows).split(), float).reshape(len(steps), natoms, 16)
+    return steps, np.array(" ".join(rows).split(), float).reshape(len(steps), natoms, ncols)
+
+
+def read_dump(path: Path, natoms: int) -> dict[str, np.ndarray]:
+    """Parse a ``dump custom`` of id x y z vx vy vz fx fy fz omegax.. tqx.. (sorted by id)."""
+    steps, data = _dump_table(path, natoms, 16)
     return {
         "step": np.asarray(steps),
         "x": data[:, :, 1:4],
@@ -89,9 +97,10 @@ def run_liggghts(scn: Scenario, workdir: Path) -> dict[str, np.ndarray]:
     workdir.mkdir(parents=True, exist_ok=True)
     deck = workdir / "in.deck"
     _write_atomic(deck, deck_text(scn))
-    dump = workdir / DUMP
-    if dump.exists():
-        dump.unlink()
+    dump, walldump = workdir / DUMP, workdir / WALLDUMP
+    for old in (dump, walldump):
+        if old.exists():
+            old.unlink()
     # stdbuf -o0: LIGGGHTS' error messages can otherwise be lost in its stdout buffer
     cmd = ["stdbuf", "-o0", LIGGGHTS, "-in", deck.name, "-log", "log.liggghts"]
     if shutil.which("stdbuf") is None:
@@ -103,4 +112,9 @@ def run_liggghts(scn: Scenario, workdir: Path) -> dict[str, np.ndarray]:
         raise LiggghtsError(f"LIGGGHTS failed on {scn.name} (rc={proc.returncode}):\n{tail}")
     res = read_dump(dump, len(scn.atoms))
     res["t"] = res["step"] * scn.dt
+    if scn.floor:
+        steps, fw = _dump_table(walldump, len(scn.atoms), 4)
+        if list(steps) != res["step"].tolist():
+            raise LiggghtsError(f"{scn.name}: wall dump frames differ from the trajectory's")
+        res["fwall"] = fw[:, :, 1:4]
     return res
