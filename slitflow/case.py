@@ -149,6 +149,7 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool) -> dic
         # overtop and leave the box: neither is an error then (the books are kept by id)
         "lost": "warn" if (not g["lid"] or run["delete_distance"] > 0) else "error",
         "files": FILES,
+        "settings": settings,  # for the manifest; no template renders it
     }
 
 
@@ -165,12 +166,10 @@ def build_case(case: dict) -> CaseFiles:
         sink_x = gauge_x + case["run"]["delete_distance"]
         cf.files[FILES["sink"]] = _stl_bytes(*plane_mesh(sink_x, g["width"], g["height"]))
     cf.files[FILES["data"]] = _data_bytes(case)
-    cf.files[DECK] = deck.render("in.slitflow.j2",
-                                 render_context(case, dt, barrier, False)).encode()
-    cf.files[RESUME_DECK] = deck.render("in.resume.j2",
-                                        render_context(case, dt, barrier, True)).encode()
-    settings = contact_settings(contact_input(case))
     ctx = render_context(case, dt, barrier, False)
+    cf.files[DECK] = deck.render("in.slitflow.j2", ctx).encode()
+    cf.files[RESUME_DECK] = deck.render("in.resume.j2", dict(ctx, resume=True)).encode()
+    settings = ctx["settings"]
     times = contact_times(case, case["contact"]["model"], case["case"]["slope"])
     hashes = {name: hashlib.sha256(data).hexdigest() for name, data in sorted(cf.files.items())}
     manifest = {
