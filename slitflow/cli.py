@@ -16,38 +16,56 @@ from slitflow import __version__
 from slitflow.errors import UserError
 from slitflow.study.load import StudyError
 
-# Subcommand modules, in the order of the data path.
-COMMANDS = (
-    "slitflow.commands.prepare",
-    "slitflow.runner.cli",
-    "slitflow.commands.status",
-    "slitflow.report.cli",
-    "slitflow.io.cli",
-    "slitflow.verify.cli",
-    "slitflow.runner.cancel_cli",
-)
+# Subcommands in the order of the data path: name -> (module, one-line help). Only the module
+# of the command being run is imported (the others pull in matplotlib, h5py, pandas, ...), so
+# `slitflow --help` and `slitflow status` start in a fraction of a second. ``None`` as help:
+# a hidden subcommand its module registers along with another one.
+COMMANDS: dict[str, tuple[str, str | None]] = {
+    "prepare": ("slitflow.commands.prepare", "write one LIGGGHTS case folder per case of a study"),
+    "run": ("slitflow.runner.cli", "run the cases of a prepared study with LIGGGHTS"),
+    "run-case": ("slitflow.runner.cli", None),
+    "status": ("slitflow.commands.status", "show the run state of every case of a study"),
+    "report": ("slitflow.report.cli", "metrics, figures and report.md/html of a run study"),
+    "convert": ("slitflow.io.cli", "convert LIGGGHTS text dumps to HDF5 or a ParaView time "
+                                   "series"),
+    "verify": ("slitflow.verify.cli", "check LIGGGHTS' contact laws against the kernel and "
+                                      "theory"),
+    "cancel": ("slitflow.runner.cancel_cli", "cancel a study's queued and running Slurm tasks"),
+}
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _command_in(argv: list[str]) -> str | None:
+    """The subcommand named on the command line (the first word that is not an option)."""
+    return next((a for a in argv if not a.startswith("-")), None)
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The parser, with the full argument set of the command in ``argv`` (all commands when
+    ``argv`` is None) and a one-line entry for every other one."""
     parser = argparse.ArgumentParser(
         prog="slitflow",
         description="LIGGGHTS studies of granular flow into slit barriers: "
                     "prepare -> run -> report.")
     parser.add_argument("--version", action="version", version=f"slitflow {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMANDS:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name and name.startswith(exc.name):
-                continue  # that subcommand is not part of this build yet
-            raise
-        module.add_parser(sub)
+    wanted = None if argv is None else _command_in(argv)
+    loaded: set[str] = set()
+    for name, (module_name, help_text) in COMMANDS.items():
+        if name in sub.choices:
+            continue  # registered by a module loaded for an earlier name
+        if argv is None or name == wanted or (
+                wanted in COMMANDS and COMMANDS[wanted][0] == module_name):
+            if module_name not in loaded:
+                importlib.import_module(module_name).add_parser(sub)
+                loaded.add(module_name)
+        elif help_text is not None:
+            sub.add_parser(name, help=help_text, add_help=False)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()

@@ -56,3 +56,28 @@ def test_no_arguments_is_a_usage_error(tmp_path):
     assert "give a study file or --preset" in res.stderr
     assert "Traceback" not in res.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_one_line_help_of_every_command_matches_its_module():
+    """`slitflow --help` lists commands without importing them: their texts must not drift."""
+    import argparse
+
+    from slitflow.cli import COMMANDS
+
+    parser = build_parser()  # every module loaded
+    action = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    real = {c.dest: c.help for c in action._choices_actions}
+    for name, (_, help_text) in COMMANDS.items():
+        if help_text is not None:
+            assert real[name] == help_text, name
+
+
+def test_help_and_version_do_not_import_heavy_modules():
+    import subprocess
+    import sys
+
+    code = ("import sys; from slitflow.cli import build_parser; build_parser(['--help']); "
+            "print(sorted(m for m in ('matplotlib', 'h5py', 'pandas', 'meshio') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.stdout.strip() == "[]", out.stdout + out.stderr
