@@ -30,21 +30,37 @@ def has_liggghts() -> str:
     return exe
 
 
+def prepared_study(base: Path, name: str, toml: str | None = None) -> Path:
+    """``slitflow prepare`` (the real command) of the preset ``name``, or of the study text
+    ``toml``, into ``base/name``."""
+    out = base / name
+    if toml is None:
+        source = ["--preset", name]
+    else:
+        (base / f"{name}.toml").write_text(toml)
+        source = [str(base / f"{name}.toml")]
+    res = slitflow_cli("prepare", *source, "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    return out
+
+
+def private_copy(study: Path, tmp_path: Path) -> Path:
+    """A copy of a session-wide study that one test may change."""
+    dst = tmp_path / study.name
+    shutil.copytree(study, dst)
+    return dst
+
+
 @pytest.fixture(scope="session")
 def smoke_study(tmp_path_factory) -> Path:
     """The smoke preset, prepared once (read-only for tests: copy before changing it)."""
-    out = tmp_path_factory.mktemp("smoke") / "smoke"
-    res = slitflow_cli("prepare", "--preset", "smoke", "--out", str(out))
-    assert res.returncode == 0, res.stderr
-    return out
+    return prepared_study(tmp_path_factory.mktemp("smoke"), "smoke")
 
 
 @pytest.fixture
 def smoke_copy(smoke_study, tmp_path) -> Path:
     """A private copy of the prepared smoke study."""
-    dst = tmp_path / "smoke"
-    shutil.copytree(smoke_study, dst)
-    return dst
+    return private_copy(smoke_study, tmp_path)
 
 
 @pytest.fixture(scope="session")
@@ -78,17 +94,9 @@ halt_time = 0.0
 def long_smoke_study(tmp_path_factory) -> Path:
     """Smoke with a 3 s fixed duration (15 restart files, a few seconds of wall time): long
     enough to kill, interrupt or time out a case in the middle of its run. Read-only."""
-    base = tmp_path_factory.mktemp("smokelong")
-    toml = base / "smokelong.toml"
-    toml.write_text(LONG_SMOKE_TOML)
-    out = base / "smokelong"
-    res = slitflow_cli("prepare", str(toml), "--out", str(out))
-    assert res.returncode == 0, res.stderr
-    return out
+    return prepared_study(tmp_path_factory.mktemp("smokelong"), "smokelong", LONG_SMOKE_TOML)
 
 
 @pytest.fixture
 def long_smoke_copy(long_smoke_study, tmp_path) -> Path:
-    dst = tmp_path / "smokelong"
-    shutil.copytree(long_smoke_study, dst)
-    return dst
+    return private_copy(long_smoke_study, tmp_path)
