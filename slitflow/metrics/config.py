@@ -41,10 +41,12 @@ class MetricsConfig:
     clog_tolerance_grains: float = 0.5
     #: Jammed also requires a halted arch at the end (arch height > 0).
     clog_requires_arch: bool = True
-    #: Approach gauge section, upstream of the barrier's face, in grain diameters.
-    gauge_upstream_D: float = 3.0
+    #: Approach gauge section, upstream of the barrier's face, in grain diameters: far enough
+    #: upstream that a fast front crosses it a few dump frames before impact (10 D = 1 m at
+    #: D = 0.1 m is 0.3 s at 3 m/s, three frames at the demo's 0.1 s dump interval).
+    gauge_upstream_D: float = 10.0
     #: Half length (x) of the approach gauge section, in grain diameters.
-    gauge_half_length_D: float = 1.0
+    gauge_half_length_D: float = 2.0
     #: Band behind the flow front whose mean vx is the front velocity, in grain diameters.
     front_band_D: float = 2.0
     #: Confidence level of the Wilson interval of the clogging probability.

@@ -26,7 +26,7 @@ FLAGS = {
     "--clog-window": ("clog_window", "final window of the clogging test [s] (0.2)"),
     "--clog-tolerance": ("clog_tolerance_grains",
                          "jammed: passed mass grows < this many grains over the window (0.5)"),
-    "--gauge-upstream": ("gauge_upstream_D", "approach gauge upstream of the barrier [D] (3)"),
+    "--gauge-upstream": ("gauge_upstream_D", "approach gauge upstream of the barrier [D] (10)"),
     "--confidence": ("confidence", "confidence level of the Wilson interval (0.95)"),
 }
 
