@@ -111,3 +111,13 @@ def test_failing_row_is_reported():
     r = compare.Row("x", "q", "-", 1.0, 1.0, 1.01, tolerance=math.nan)
     assert not r.passed
     assert compare.Row("x", "q", "-", 1.0, 1.02, 1.02, tolerance=math.nan).passed
+
+
+def test_unknown_benchmark_is_a_one_line_error(tmp_path):
+    from tests.conftest import slitflow_cli
+
+    res = slitflow_cli("verify", "--only", "bogus", "--out", str(tmp_path / "v"))
+    assert res.returncode == 2
+    assert res.stderr.strip() == res.stderr.strip().splitlines()[0]
+    assert "unknown benchmark(s) bogus; known: column" in res.stderr
+    assert not (tmp_path / "v").exists()

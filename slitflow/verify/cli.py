@@ -7,6 +7,7 @@ exit code is 1 when any check fails, 2 when LIGGGHTS is missing or fails.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from slitflow.verify import compare, figures
@@ -43,13 +44,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def run(args) -> int:
     if not liggghts_available():
-        print("slitflow verify: the LIGGGHTS binary was not found (set SLITFLOW_LIGGGHTS)")
+        print("error: verify: the LIGGGHTS binary was not found (install the Debian package "
+              "'liggghts' or set SLITFLOW_LIGGGHTS)", file=sys.stderr)
         return 2
     out = Path(args.out)
     try:
         rows, plots, _ = run_all(_names(args.only), args.full, out / "work")
-    except (KeyError, LiggghtsError) as exc:
-        print(f"slitflow verify: {exc}")
+    except LiggghtsError as exc:
+        print(f"error: verify: {exc}", file=sys.stderr)
         return 2
     csv_path, md_path = compare.write(rows, out)
     made = figures.write_all(plots, out)
