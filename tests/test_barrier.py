@@ -50,3 +50,14 @@ def test_thin_plate_normals_face_upstream():
 
 def test_reference_point_is_the_base_line_centre():
     assert Barrier(x=8.0, width=2.1, height=1.35).reference_point() == (8.0, 1.05, 0.0)
+
+
+@pytest.mark.parametrize("name,width", [("paper_barrier_closed.stl", 0.0),
+                                        ("paper_barrier_Sr5.stl", 0.25)])
+def test_generator_reproduces_the_reference_meshes(tmp_path, name, width):
+    from pathlib import Path
+
+    ref = Path(__file__).resolve().parent.parent / "meshes" / name
+    out = tmp_path / name
+    write_stl(out, *barrier_mesh(Barrier(x=8.0, width=2.1, height=1.35, slit_width=width)))
+    assert out.read_bytes() == ref.read_bytes()
