@@ -224,35 +224,26 @@ def markdown_to_html(md: str, title: str) -> str:
 
 
 def _io_hooks(case_dir: Path, *, h5: bool, vtk: bool) -> list[str]:
-    """Per-case data files from helper io's writers: case.h5 and ParaView files.
+    """Per-case data files: case.h5 and the ParaView series. Returns flag strings (a corrupt
+    dump found by the parser, or a writer that failed: one case's data file must not stop the
+    report)."""
+    from slitflow.io.h5 import write_case_h5
+    from slitflow.io.vtk import write_case_pvd
 
-    Returns flag strings (a corrupt dump found by the parser). The ParaView writer is looked up
-    by name because it is still being written; TODO(io): call it directly once it exists.
-    """
     flags = []
     if h5:
         try:
-            from slitflow.io.h5 import write_case_h5
             s = write_case_h5(case_dir)
             if s.flagged:
                 flags.append(f"case.h5: {len(s.errors)} corrupt source(s)")
-        except Exception as exc:  # the report must not die on one case's data file
+        except Exception as exc:
             flags.append(f"case.h5 not written: {exc}")
     if vtk:
-        import slitflow.io as sio
-        fn = next((getattr(sio, n) for n in ("write_case_pvd", "write_pvd", "write_case_vtk")
-                   if hasattr(sio, n)), None)
-        if fn is not None:
-            try:
-                fn(case_dir)
-            except Exception as exc:
-                flags.append(f"ParaView files not written: {exc}")
+        try:
+            write_case_pvd(case_dir)
+        except Exception as exc:
+            flags.append(f"ParaView files not written: {exc}")
     return flags
-
-
-def pvd_available() -> bool:
-    import slitflow.io as sio
-    return any(hasattr(sio, n) for n in ("write_case_pvd", "write_pvd", "write_case_vtk"))
 
 
 def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures: bool = True,
@@ -260,16 +251,15 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
     """Compute every metric of a study and write the report files at its root."""
     root = Path(study_dir)
     df, results = compute_study(root, cfg, progress=progress)
-    notes = []
+    notes: list[str] = []
+    dirs = {c["id"]: c.get("dir", c["id"]) for c in load_study(root)["cases"]}
     for cid, res in results.items():
         if res.ok:
-            extra = _io_hooks(root / load_dir(root, cid), h5=h5, vtk=vtk)
+            extra = _io_hooks(root / dirs.get(cid, cid), h5=h5, vtk=vtk)
             res.flags.extend(extra)
             if extra:
                 i = df.index[df["case"] == cid][0]
                 df.at[i, "flags"] = "; ".join(res.flags)
-    if vtk and not pvd_available():
-        notes.append("ParaView files not written: slitflow.io has no pvd writer yet (TODO).")
     summary = replicate_summary(df, cfg)
     rep = ReportResult(root, df, summary, results, notes=notes)
     atomic_text(root / "metrics.csv", df.to_csv(index=False))
@@ -282,10 +272,3 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
     atomic_text(root / "report.md", md)
     atomic_text(root / "report.html", markdown_to_html(md, f"slitflow report {root.name}"))
     return rep
-
-
-def load_dir(root: Path, case_id: str) -> str:
-    for c in load_study(root)["cases"]:
-        if c["id"] == case_id:
-            return c["dir"]
-    return case_id
