@@ -318,25 +318,24 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
         summary.up_to_date = True
         return summary
 
-    series = passed = None
     table_errors: list[dict] = []
     quiet = "raise" if on_error == "raise" else "ignore"  # errors go to the summary
-    if series_path is not None and series_path.exists():
+
+    def table(reader, path):
+        if path is None or not path.exists():
+            return None
         try:
-            series = read_series(series_path, on_error=quiet)
-            table_errors += series.attrs["errors"]
+            df = reader(path, on_error=quiet)
         except DumpFormatError as err:
             if on_error == "raise":
                 raise
             table_errors.append(err.to_dict())
-    if passed_path is not None and passed_path.exists():
-        try:
-            passed = read_passed(passed_path, on_error=quiet)
-            table_errors += passed.attrs["errors"]
-        except DumpFormatError as err:
-            if on_error == "raise":
-                raise
-            table_errors.append(err.to_dict())
+            return None
+        table_errors.extend(df.attrs["errors"])
+        return df
+
+    series = table(read_series, series_path)
+    passed = table(read_passed, passed_path)
     dt, dt_source = _resolve_timestep(timestep, params, series)
 
     created_parent = not out.parent.exists()
