@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+from slitflow import physics
 from slitflow.contact import ContactSettings
 
 
@@ -51,9 +52,9 @@ class ContactLaw:
 
 
 def hertz_beta(restitution: float) -> float:
-    """LIGGGHTS ``betaeff`` = ln(e) / sqrt(ln(e)^2 + pi^2) (<= 0), MODEL_PARAMS::createBetaEff."""
-    ln_e = math.log(restitution)
-    return ln_e / math.sqrt(ln_e**2 + math.pi**2)
+    """LIGGGHTS ``betaeff`` = ln(e) / sqrt(ln(e)^2 + pi^2) (<= 0), MODEL_PARAMS::createBetaEff:
+    the negative of the linear spring-dashpot's damping ratio."""
+    return -physics.damping_ratio(restitution)
 
 
 def effective_shear(y1: float, nu1: float, y2: float, nu2: float) -> float:
