@@ -6,9 +6,9 @@ import argparse
 import json
 from pathlib import Path
 
-from slitflow.runner.local import load_study
 from slitflow.runner.progress import hms
 from slitflow.runner.status import read_status
+from slitflow.study.manifest import load_manifest
 
 
 def add_parser(sub) -> None:
@@ -20,7 +20,7 @@ def add_parser(sub) -> None:
 
 
 def rows(study_dir: Path) -> list[dict]:
-    study = load_study(study_dir)
+    study = load_manifest(study_dir)
     out = []
     for c in study.get("cases", []):
         st = read_status(Path(study_dir) / c.get("dir", c["id"])) or {

@@ -9,7 +9,6 @@ probability k/n with a Wilson interval.
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -19,6 +18,7 @@ import pandas as pd
 from slitflow.metrics import core
 from slitflow.metrics.case import COLUMNS, CaseResult, case_metrics
 from slitflow.metrics.config import DEFAULT, MetricsConfig
+from slitflow.study.manifest import load_manifest
 
 GROUP = ["slope", "slit_over_r", "closed", "model", "rolling"]
 #: Metrics averaged over replicates.
@@ -27,15 +27,11 @@ NUMERIC = ["t0", "arch_height_over_Hbar", "pct_not_retained", "F_max_N", "F_max_
            "approach_depth", "approach_velocity", "front_velocity", "froude"]
 
 
-def load_study(study_dir: Path) -> dict:
-    return json.loads((Path(study_dir) / "study.json").read_text())
-
-
 def compute_study(study_dir: str | Path, cfg: MetricsConfig = DEFAULT,
                   progress=None) -> tuple[pd.DataFrame, dict[str, CaseResult]]:
     """Metrics of every case of a study (one row each, ``COLUMNS`` order), F/F0 filled in."""
     study_dir = Path(study_dir)
-    study = load_study(study_dir)
+    study = load_manifest(study_dir)
     results: dict[str, CaseResult] = {}
     for entry in study["cases"]:
         cdir = study_dir / entry["dir"]

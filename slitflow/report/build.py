@@ -22,7 +22,8 @@ import pandas as pd
 
 from slitflow.metrics.case import CaseResult
 from slitflow.metrics.config import DEFAULT, MetricsConfig
-from slitflow.metrics.study import compute_study, load_study, replicate_summary
+from slitflow.metrics.study import compute_study, replicate_summary
+from slitflow.study.manifest import load_manifest
 
 #: Columns shown in report.md (all of them are in metrics.csv).
 TABLE = [("case", "case"), ("slope", "θ [°]"), ("slit_over_r", "S/r"), ("t0", "t0 [s]"),
@@ -122,7 +123,7 @@ def _md_table(df: pd.DataFrame, cols) -> list[str]:
 
 def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
     df, root = rep.metrics, rep.study_dir
-    study = load_study(root)
+    study = load_manifest(root)
     done = df[df["state"] == "done"]
     skipped = df[df["state"] != "done"]
     flagged = [(cid, r) for cid, r in rep.results.items() if r.ok and any(
@@ -252,7 +253,7 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
     root = Path(study_dir)
     df, results = compute_study(root, cfg, progress=progress)
     notes: list[str] = []
-    dirs = {c["id"]: c.get("dir", c["id"]) for c in load_study(root)["cases"]}
+    dirs = {c["id"]: c.get("dir", c["id"]) for c in load_manifest(root)["cases"]}
     for cid, res in results.items():
         if res.ok:
             extra = _io_hooks(root / dirs.get(cid, cid), h5=h5, vtk=vtk)

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 from pathlib import Path
 
 from slitflow.errors import UserError
 from slitflow.metrics.config import MetricsConfig
+from slitflow.study.manifest import load_manifest
 
 #: CLI flag -> (config field, help). Types come from the dataclass defaults.
 FLAGS = {
@@ -76,13 +76,7 @@ def run(args) -> int:
     from slitflow.report.build import build_report
 
     root = Path(args.study)
-    if not (root / "study.json").is_file():
-        raise UserError(f"{root}: not a study folder (no study.json); "
-                        "run `slitflow prepare` first")
-    try:
-        json.loads((root / "study.json").read_text())["cases"]
-    except (ValueError, KeyError, TypeError) as exc:
-        raise UserError(f"{root / 'study.json'}: unreadable ({exc})") from None
+    load_manifest(root)  # one-line error (exit 2) when this is not a prepared study
     cfg = config_from_args(args)
     rep = build_report(root, cfg, figures=not args.no_figures, h5=not args.no_h5,
                        vtk=not args.no_vtk)

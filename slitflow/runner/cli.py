@@ -12,8 +12,9 @@ from pathlib import Path
 from slitflow import liggghts
 from slitflow.errors import UserError
 from slitflow.runner import case_runner, slurm
-from slitflow.runner.local import StudyLock, load_study, plan, run_pool, select_cases
+from slitflow.runner.local import StudyLock, plan, run_pool, select_cases
 from slitflow.runner.progress import Progress, hms
+from slitflow.study.manifest import load_manifest
 
 
 def cores() -> int:
@@ -59,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     if args.backend == "slurm":
         return slurm.run_args(args)  # takes the study lock itself
     study_dir = args.study_dir
-    study = load_study(study_dir)
+    study = load_manifest(study_dir)
     if args.np < 1:
         raise UserError("--np must be at least 1")
     if args.jobs is not None and args.jobs < 1:

@@ -13,7 +13,6 @@ stale lock) and holds the runner's pid for the refusal message.
 from __future__ import annotations
 
 import fcntl
-import json
 import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
@@ -27,17 +26,6 @@ LOCK = ".slitflow-run.lock"
 # --filter keys -> study.json case fields
 ALIASES = {"theta": "slope", "sr": "slit_over_r", "s_r": "slit_over_r", "s": "slit_width",
            "rep": "replicate"}
-
-
-def load_study(study_dir: Path) -> dict:
-    path = Path(study_dir) / "study.json"
-    if not path.is_file():
-        raise UserError(f"{study_dir}: not a prepared study (no study.json); "
-                        f"run `slitflow prepare` first")
-    try:
-        return json.loads(path.read_text())
-    except ValueError as exc:
-        raise UserError(f"{path}: unreadable ({exc})") from exc
 
 
 class StudyLock:

@@ -32,8 +32,9 @@ import sys
 from pathlib import Path
 
 from slitflow.errors import UserError
-from slitflow.runner.local import StudyLock, load_study, plan, select_cases
+from slitflow.runner.local import StudyLock, plan, select_cases
 from slitflow.runner.status import atomic_write_text, now, read_status
+from slitflow.study.manifest import load_manifest
 
 SUBDIR = "slurm"
 JOBS = "jobs.json"
@@ -305,7 +306,7 @@ def query(study_dir: Path) -> dict[str, dict]:
         for i, cid in enumerate(j["cases"]):
             last[cid] = (str(j["job_id"]), i, j)
     states = slurm_states(sorted({str(j["job_id"]) for j in jobs}))
-    study = load_study(study_dir)
+    study = load_manifest(study_dir)
     dirs = {c["id"]: c.get("dir", c["id"]) for c in study.get("cases", [])}
     out = {}
     for cid, (job_id, i, j) in last.items():
@@ -341,7 +342,7 @@ def submit(study_dir: Path, *, cases: list[str] | None = None,
     """Write the job script and cases file of the selected, not-done cases and ``sbatch`` it
     (not with ``dry_run``). Returns the submission record (``job_id`` None for a dry run)."""
     study_dir = Path(study_dir).resolve()
-    study = load_study(study_dir)
+    study = load_manifest(study_dir)
     if np < 1:
         raise UserError("--np must be at least 1")
     if max_parallel is not None and max_parallel < 1:
@@ -427,7 +428,7 @@ def cancel(study_dir: Path, cases: list[str] | None = None) -> list[str]:
     """``scancel`` the study's array tasks that are still queued or running (only those of
     ``cases`` when given). Returns the task ids cancelled (``123_4``)."""
     study_dir = Path(study_dir)
-    load_study(study_dir)
+    load_manifest(study_dir)
     jobs = [j for j in read_jobs(study_dir) if j.get("job_id")]
     if not jobs:
         raise UserError(f"{study_dir}: no Slurm job recorded for this study "
