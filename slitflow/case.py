@@ -107,12 +107,24 @@ def barrier_text(b: Barrier) -> str:
     return s + (f", centre spacing {b.slit_spacing:g} m" if n > 1 else "")
 
 
+def _approach_section(case: dict) -> dict:
+    """The approach gauge written into the series: the section the report's default
+    ``MetricsConfig`` reads from frames, ``gauge_upstream_D`` D upstream of the barrier and
+    ``gauge_half_length_D`` D either side."""
+    from slitflow.metrics.config import DEFAULT
+
+    d = case["particles"]["diameter"]
+    xg = case["geometry"]["barrier_x"] - DEFAULT.gauge_upstream_D * d
+    half = DEFAULT.gauge_half_length_D * d
+    return {"lo": xg - half, "hi": xg + half, "radius": 0.5 * d}
+
+
 def render_context(case: dict, dt: float, barrier: Barrier, resume: bool) -> dict:
     """Everything the deck templates reference. Numbers stay numbers; the only strings are
     fixed file names and the contact-model words assembled by :mod:`slitflow.contact`."""
     g, run, out = case["geometry"], case["run"], case["output"]
     theta = math.radians(case["case"]["slope"])
-    settings = contact_settings(contact_input(case))
+    settings = contact_settings(contact_input(case, dt))
     gauge_x = g["barrier_x"] + g["barrier_thickness"] + g["gauge_offset"]
     halt_steps = steps(run["halt_time"], dt) if run["halt_time"] > 0 else 0
     return {
@@ -129,7 +141,8 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool) -> dic
             "thermo": steps(out["thermo_interval"], dt),
             "restart": steps(out["restart_interval"], dt),
         },
-        "halt": {"ke": run["halt_ke"]},
+        "halt": {"ke": run["halt_ke"], "grains": run["halt_grains"]},
+        "approach": _approach_section(case),
         "processors": None,
         "neighbor_skin": run["neighbor_skin"] * case["particles"]["diameter"],
         "gravity": GRAVITY,

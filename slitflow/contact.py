@@ -43,6 +43,9 @@ class ContactInput:
     wall_poisson_ratio: float = 0.25
     tangential_damping: bool = True
     limit_force: bool = False
+    #: Timestep [s] at which the linear law's damping is solved so that the restitution of the
+    #: discrete (velocity Verlet) contact equals the input; None keeps the closed-form damping.
+    timestep: float | None = None
 
 
 @dataclass(frozen=True)
@@ -68,13 +71,27 @@ def _pair_table(pp: float, pw: float) -> tuple[float, ...]:
     return (pp, pw, pw, pw)
 
 
+def _corrected(pair: physics.ContactPair, restitution: float, dt: float, td: float):
+    """``pair`` with the damping that gives ``restitution`` in the discrete contact at ``dt``
+    (:mod:`slitflow.kernel.restitution`), and the record of the correction."""
+    from dataclasses import replace
+
+    from slitflow.kernel.restitution import damping_correction
+
+    record = damping_correction(pair.kn, pair.m_eff, restitution, dt)
+    gn = record["gamma_n"]
+    return replace(pair, gamma_n=gn, gamma_t=gn * td), record
+
+
 def contact_settings(c: ContactInput) -> ContactSettings:
     """Translate :class:`ContactInput` into LIGGGHTS' vocabulary.
 
     Hooke: ``model hooke/stiffness`` takes ``kn``, ``kt`` and ``gamman``/``gammat`` (per unit
     effective mass, see :mod:`slitflow.physics`), derived separately for the particle-particle
     (m/2) and particle-wall (m) effective masses so that both contacts have the input
-    restitution. Hertz: ``model hertz`` takes Young's modulus, Poisson's ratio and the
+    restitution. With ``timestep`` set, that damping is solved for the discrete contact
+    LIGGGHTS integrates at that timestep instead (the closed form holds only as dt -> 0);
+    ``derived`` records both. Hertz: ``model hertz`` takes Young's modulus, Poisson's ratio and the
     restitution directly and derives its damping itself (Tsuji-type, LIGGGHTS manual).
     """
     if c.model not in NORMAL_MODELS:
@@ -91,6 +108,11 @@ def contact_settings(c: ContactInput) -> ContactSettings:
                                 tangential_damping_ratio=td)
         pw = physics.hooke_pair(mass, radius, c.kn, c.kt, c.restitution_pw, wall=True,
                                 tangential_damping_ratio=td)
+        if c.timestep is not None:
+            pp, derived["restitution_correction_pp"] = _corrected(pp, c.restitution_pp,
+                                                                  c.timestep, td)
+            pw, derived["restitution_correction_pw"] = _corrected(pw, c.restitution_pw,
+                                                                  c.timestep, td)
         derived["particle_particle"] = pp.as_dict()
         derived["particle_wall"] = pw.as_dict()
         props += [

@@ -9,6 +9,7 @@ import pytest
 
 from slitflow.cli import main
 from slitflow.physics import hooke_restitution, sphere_mass
+from slitflow.study.schema import BY_PATH
 
 
 def test_case_folders_and_study_json(smoke_study):
@@ -36,11 +37,17 @@ def test_case_json_holds_parameters_derived_values_versions_and_hashes(smoke_stu
     mass = sphere_mass(0.1, 2500.0)
     pp, pw = d["contact"]["particle_particle"], d["contact"]["particle_wall"]
     assert pp["m_eff"] == pytest.approx(mass / 2) and pw["m_eff"] == pytest.approx(mass)
-    # the rendered damping gives back the input restitution for both effective masses
-    assert hooke_restitution(1e6, pp["m_eff"], pp["gamma_n"]) == pytest.approx(0.2)
-    assert hooke_restitution(1e6, pw["m_eff"], pw["gamma_n"]) == pytest.approx(0.2)
+    # the nominal damping gives back the input restitution in the closed form, the rendered
+    # (corrected) one in the contact as integrated at the case's timestep
+    for pair, kind in ((pp, "pp"), (pw, "pw")):
+        rec = d["contact"][f"restitution_correction_{kind}"]
+        assert hooke_restitution(1e6, pair["m_eff"], rec["gamma_n_nominal"]) == pytest.approx(0.2)
+        assert rec["gamma_n"] == pytest.approx(pair["gamma_n"])
+        assert rec["gamma_n"] < rec["gamma_n_nominal"]
+        assert rec["restitution_discrete"] == pytest.approx(0.2, rel=2e-3)
+        assert rec["timestep"] == pytest.approx(d["timestep"])
     tc = min(d["contact_times"].values())
-    assert d["timestep"] == pytest.approx(tc / 50.0)
+    assert d["timestep"] == pytest.approx(tc / BY_PATH["run.timestep_factor"].default)
     assert "timestep_factor" in d["timestep_choice"]
     assert d["released_mass"] == pytest.approx(150 * mass)
     for name, digest in m["hashes"].items():

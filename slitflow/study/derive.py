@@ -20,8 +20,12 @@ from slitflow.contact import ContactInput
 GRAVITY = 9.81  # m/s2
 
 
-def contact_input(study: dict) -> ContactInput:
-    """The contact parameters of a resolved study or case."""
+def contact_input(study: dict, dt: float | None = None) -> ContactInput:
+    """The contact parameters of a resolved study or case; with ``dt`` and
+    ``run.restitution_correction`` on, a linear law's damping is solved for that timestep."""
+    if not (study.get("run", {}).get("restitution_correction") and
+            study["contact"]["model"] == "hooke"):
+        dt = None
     c, p = study["contact"], study["particles"]
     return ContactInput(
         model=c["model"],
@@ -44,6 +48,7 @@ def contact_input(study: dict) -> ContactInput:
         wall_poisson_ratio=c["wall_poisson_ratio"],
         tangential_damping=c["tangential_damping"],
         limit_force=c["limit_force"],
+        timestep=dt,
     )
 
 

@@ -162,8 +162,14 @@ FIELDS: tuple[Field, ...] = (
       "damped contact time.", lo=0.0, lo_open=True, optional=True),
     F("run.timestep_factor", "float", 50.0, "-", "Steps per shortest contact duration when the "
       "timestep is derived (dt = t_c,min / factor).", lo=10.0, hi=10000.0),
+    F("run.restitution_correction", "bool", True, "-", "Solve the linear law's damping so that "
+      "the restitution of the contact as integrated at the chosen timestep equals the input "
+      "(the closed form holds only as dt -> 0; the gap is 3 % at t_c/50, 8 % at t_c/20)."),
     F("run.halt_ke", "float", 1.0e-3, "J", "Halt when the kinetic energy of the grains in the "
       "domain stays below this ...", lo=0.0),
+    F("run.halt_grains", "str", "retained", "-", "Which grains the halt watches: those upstream "
+      "of the gauge (retained; passed grains piling up downstream keep moving long after the "
+      "deposit is at rest) or all in the domain.", choices=("retained", "all")),
     F("run.halt_time", "float", 1.0, "s", "... for this long (0 switches the halt off).",
       lo=0.0),
     F("run.check_interval", "float", 0.1, "s", "Simulated time between two halt checks "
