@@ -58,7 +58,9 @@ def test_variant_runs_in_liggghts(tmp_path, has_liggghts, model, rolling, barrie
     # the force file has the documented header and one row per series interval
     series = (work / "post/series.txt").read_text().splitlines()
     assert series[0].split() == ["step", "time", "fx", "fy", "fz", "mx", "my", "mz",
-                                 "passed_mass", "passed_count", "ke", "natoms"]
+                                 "passed_mass", "passed_count", "ke", "natoms", "ke_ret",
+                                 "fx_avg", "fy_avg", "fz_avg", "mx_avg", "my_avg", "mz_avg",
+                                 "ap_count", "ap_vx", "ap_depth"]
     rows = np.loadtxt(series[1:], ndmin=2)
     every = int(re.search(r"fix series all print (\d+)", deck).group(1))
     assert len(rows) == STEPS // every
@@ -67,3 +69,8 @@ def test_variant_runs_in_liggghts(tmp_path, has_liggghts, model, rolling, barrie
     assert np.all(np.diff(rows[:, 0]) == every)
     # grains are accelerating under tilted gravity: KE grows over the first steps
     assert rows[-1, 10] > rows[0, 10] > 0
+    # no grain has passed the gauge yet: the retained grains carry all the kinetic energy
+    assert np.allclose(rows[:, 12], rows[:, 10], rtol=1e-12)
+    # the approach section holds whole grains, and its top is above the bed when occupied
+    assert np.all(rows[:, 19] == np.round(rows[:, 19])) and np.all(rows[:, 19] >= 0)
+    assert np.all((rows[:, 19] == 0) | (rows[:, 21] > 0))
