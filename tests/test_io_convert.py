@@ -48,11 +48,21 @@ def test_errors_are_one_line_exit_2_and_leave_nothing(liggghts_case, tmp_path):
     bad.write_text("".join(lines[: len(lines) // 2]) + "1.5 0.3 garbage\n")
     for fmt in ("h5", "pvd"):
         out = tmp_path / f"out_{fmt}"
-        res = convert(str(bad), "--to", fmt, "--out", str(out))
+        res = convert(str(bad), "--to", fmt, "--out", str(out), "--strict")
         assert res.returncode == 2, res.stdout
         assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
         assert f"{bad}:" in res.stderr
         assert not out.exists(), f"half-written output left in {out}"
+        # without --strict the broken frame is skipped, named, and the whole ones are kept
+        res = convert(str(bad), "--to", fmt, "--out", str(out))
+        assert res.returncode == 0, res.stderr
+        assert res.stderr.startswith(f"slitflow convert: skipped: {bad}:")
+        assert res.stderr.count("\n") == 1 and "skipped)" in res.stdout
+    empty = tmp_path / "in" / "empty.dump"
+    empty.write_bytes(b"")
+    res = convert(str(empty), "--to", "h5", "--out", str(tmp_path / "out_empty"))
+    assert res.returncode == 2 and "no readable frame" in res.stderr
+    assert not (tmp_path / "out_empty").exists()
     res = convert(str(bad), "--to", "xyz")
     assert res.returncode == 2 and "invalid choice" in res.stderr
 

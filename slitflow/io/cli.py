@@ -1,7 +1,9 @@
 """``slitflow convert DUMP... --to h5|pvd [--out DIR] [--timestep DT]``.
 
-The lead CLI (``slitflow/cli.py``) wires this in with :func:`add_parser`; until then
-``python -m slitflow.io convert ...`` runs it. Errors are one line on stderr and exit code 2,
+The lead CLI (``slitflow/cli.py``) wires this in with :func:`add_parser`; ``python -m
+slitflow.io convert ...`` runs it too. A frame that cannot be read (a truncated or edited copy)
+is skipped with one ``skipped: FILE:LINE: reason`` line on stderr and the others are converted
+(exit 0); ``--strict`` makes it an error instead. Errors are one line on stderr and exit code 2,
 never a traceback, and never a half-written output (the writers stage and rename).
 """
 
@@ -35,6 +37,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
                    help="output folder (default: the folder of the first dump)")
     p.add_argument("--timestep", type=float, default=None, metavar="DT",
                    help="LIGGGHTS timestep [s]: time = step * DT (default: the step number)")
+    p.add_argument("--strict", action="store_true",
+                   help="fail (exit 2, nothing written) if any frame cannot be read, instead of "
+                        "skipping it with a message")
     p.set_defaults(func=run)
     return p
 
@@ -53,13 +58,45 @@ def run(args: argparse.Namespace) -> int:
         paths = resolve_dump_paths(args.dumps)
         out = args.out if args.out is not None else paths[0].parent
         writer = get_writer(args.to)
-        main, n = writer(paths, out, output_stem(paths[0]), args.timestep)
+        stem = output_stem(paths[0])
+        before = set(out.iterdir()) if out.is_dir() else None
+        res = writer(paths, out, stem, args.timestep)
+        main, n = res[0], res[1]
+        problems, notes = (list(res[2]), list(res[3])) if len(res) > 3 else ([], [])
+        if problems and getattr(args, "strict", False):
+            _remove_new(out, before)
+            raise SlitflowIOError(f"{problems[0]} (--strict: nothing written)")
+        if n == 0:
+            _remove_new(out, before)
+            raise SlitflowIOError(
+                f"no readable frame in {len(paths)} file{'s' if len(paths) != 1 else ''}"
+                + (f"; first problem: {problems[0]}" if problems else " (empty)"))
     except (SlitflowIOError, OSError, ValueError, KeyError) as exc:
         msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
         print(f"slitflow convert: error: {msg}", file=sys.stderr)
         return 2
-    print(f"wrote {main} ({n} frames from {len(paths)} file{'s' if len(paths) != 1 else ''})")
+    for note in notes:
+        print(f"slitflow convert: note: {note}", file=sys.stderr)
+    for p in problems:
+        print(f"slitflow convert: skipped: {p}", file=sys.stderr)
+    print(f"wrote {main} ({n} frames from {len(paths)} file{'s' if len(paths) != 1 else ''}"
+          + (f"; {len(problems)} unreadable part{'s' if len(problems) != 1 else ''} skipped"
+             if problems else "") + ")")
     return 0
+
+
+def _remove_new(out: Path, before: set[Path] | None) -> None:
+    """Remove what a writer produced when there was nothing to write (no empty series)."""
+    import shutil
+
+    if before is None:
+        shutil.rmtree(out, ignore_errors=True)
+        return
+    for p in set(out.iterdir()) - before:
+        if p.is_dir():
+            shutil.rmtree(p, ignore_errors=True)
+        else:
+            p.unlink(missing_ok=True)
 
 
 def main(argv: list[str] | None = None) -> int:

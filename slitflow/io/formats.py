@@ -4,7 +4,9 @@ Why a registry: ``slitflow convert --to FORMAT`` and users' scripts pick a forma
 new format (say ``.xyz`` or ``.lammpstrj`` to OVITO) is one module plus one
 :func:`register_writer` call, without touching the CLI.
 
-A *writer* is ``fn(dump_paths, out_dir, stem, timestep) -> (main_output_path, n_frames)``;
+A *writer* is ``fn(dump_paths, out_dir, stem, timestep) -> (main_output_path, n_frames)`` or
+``(main_output_path, n_frames, problems, notes)``: ``problems`` are the frames it skipped
+(one line each, file and line first), ``notes`` what it changed (e.g. a repeated column dropped);
 a *reader* is ``fn(path) -> Iterable[Frame]``.
 """
 
@@ -51,18 +53,24 @@ def read_any(path: str | os.PathLike) -> Iterable[Frame]:
     return READERS.get(ext, iter_frames)(path)
 
 
+def _problem(e: dict) -> str:
+    where = f"{e['path']}:{e['line']}" if e.get("line") is not None else e["path"]
+    return f"{where}: {e['reason']}"
+
+
 def _write_h5(paths: Sequence[Path], out: Path, stem: str, timestep: float | None):
     from slitflow.io.h5 import write_dump_h5
 
-    res = write_dump_h5(paths, out / f"{stem}.h5", timestep=timestep)
-    return res.path, res.n_frames
+    res = write_dump_h5(paths, out / f"{stem}.h5", timestep=timestep, on_error="ignore")
+    return res.path, res.n_frames, [_problem(e) for e in res.errors], res.notes
 
 
 def _write_pvd(paths: Sequence[Path], out: Path, stem: str, timestep: float | None):
     from slitflow.io.vtk import write_pvd
 
-    res = write_pvd(iter_frames(paths), out, timestep=timestep, name=stem)
-    return res.pvd, res.n_steps
+    reader = iter_frames(paths, on_error="ignore")
+    res = write_pvd(reader, out, timestep=timestep, name=stem)
+    return res.pvd, res.n_steps, [str(e) for e in reader.errors], reader.notes
 
 
 def _read_h5(path):

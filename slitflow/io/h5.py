@@ -79,6 +79,7 @@ class H5Summary:
     reused_files: list[str] = field(default_factory=list)
     up_to_date: bool = False
     errors: list[dict] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
 
     @property
     def flagged(self) -> bool:
@@ -285,6 +286,28 @@ def _copy_frames(old: h5py.File, cache: _RowCache, source: int
         yield int(fr["step"][k]), fr["box"][k], cache.columns(o, c), c
 
 
+def _rank_groups(dumps: list[Path]) -> list[list[Path]]:
+    """Consecutive files of one step that differ only in the MPI rank (``%``, numbered 0, 1,
+    ...) are parsed together: the reader merges the ranks' parts of a step into one frame (and
+    only those, so a wrong guess here costs the incremental reuse, never a wrong frame)."""
+    import re
+
+    from slitflow.io.paths import rank_siblings
+
+    def last_int(p: Path) -> int:
+        m = re.findall(r"\d+", p.name)
+        return int(m[-1]) if m else -1
+
+    groups: list[list[Path]] = []
+    for p in dumps:
+        if (groups and rank_siblings(str(groups[-1][0]), str(p))
+                and last_int(groups[-1][0]) == 0 and last_int(p) == len(groups[-1])):
+            groups[-1].append(p)
+        else:
+            groups.append([p])
+    return groups
+
+
 def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path | None,
            passed_path: Path | None, params: dict | None, extra_attrs: dict | None,
            timestep: float | None, on_error: str, compression: str | None,
@@ -362,8 +385,20 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
                 counts.append(n)
                 boxes.append(np.asarray(box, dtype=float))
 
-            for p in dumps:
-                key = rel(p)
+            for group in _rank_groups(dumps):
+                p, key = group[0], rel(group[0])
+                if len(group) > 1:  # one step written by several MPI ranks: one frame
+                    reader = iter_frames(group, on_error="raise" if on_error == "raise"
+                                         else "ignore", sort=False)
+                    for fr in reader:
+                        add(fr.timestep, fr.box, fr.columns, fr.natoms, f"{p}:{fr.line}")
+                    errs = [e.to_dict() for e in reader.errors]
+                    summary.notes += [t for t in reader.notes if t not in summary.notes]
+                    all_errors += errs
+                    for q in group:
+                        summary.parsed_files.append(rel(q))
+                        src_rows.append((rel(q), *stats[rel(q)], json.dumps(errs)))
+                    continue
                 if key in reusable and old_h5 is not None and cache is not None:
                     o = old[key]
                     for step, box, cols, n in _copy_frames(old_h5, cache, o["index"]):
@@ -377,6 +412,7 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
                     for fr in reader:
                         add(fr.timestep, fr.box, fr.columns, fr.natoms, f"{p}:{fr.line}")
                     errs = [e.to_dict() for e in reader.errors]
+                    summary.notes += [t for t in reader.notes if t not in summary.notes]
                     summary.parsed_files.append(key)
                 all_errors += errs
                 src_rows.append((key, *stats[key], json.dumps(errs)))

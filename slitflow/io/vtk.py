@@ -60,7 +60,8 @@ class PvdSummary:
 
 
 def _xml_polydata(points: np.ndarray, point_data: dict[str, np.ndarray],
-                  polys: np.ndarray | None = None) -> bytes:
+                  polys: np.ndarray | None = None,
+                  cell_data: dict[str, np.ndarray] | None = None) -> bytes:
     """Serialise one PolyData as VTK XML with raw appended binary (UInt64 headers)."""
     n = len(points)
     blobs: list[bytes] = []
@@ -80,6 +81,7 @@ def _xml_polydata(points: np.ndarray, point_data: dict[str, np.ndarray],
         return tag
 
     pd_tags = "".join(array(k, v) for k, v in point_data.items())
+    cd_tags = "".join(array(k, v) for k, v in (cell_data or {}).items())
     pts_tag = array("Points", np.asarray(points, dtype=np.float64).reshape(n, 3), 3)
     if polys is None:
         verts = (array("connectivity", np.arange(n, dtype=np.int64), 1)
@@ -87,9 +89,9 @@ def _xml_polydata(points: np.ndarray, point_data: dict[str, np.ndarray],
         cells = f"<Verts>{verts}</Verts>"
         nverts, npolys = n, 0
     else:
-        k = polys.shape[1]
-        conn = array("connectivity", polys.astype(np.int64).ravel(), 1)
-        offs = array("offsets", np.arange(1, len(polys) + 1, dtype=np.int64) * k, 1)
+        valid = polys >= 0  # mesh cells of mixed size are padded with -1
+        conn = array("connectivity", polys[valid].astype(np.int64), 1)
+        offs = array("offsets", np.cumsum(valid.sum(axis=1), dtype=np.int64), 1)
         cells = f"<Polys>{conn}{offs}</Polys>"
         nverts, npolys = 0, len(polys)
     scal = next((k for k, v in point_data.items() if np.ndim(v) == 1), None)
@@ -102,6 +104,7 @@ def _xml_polydata(points: np.ndarray, point_data: dict[str, np.ndarray],
         f'<Piece NumberOfPoints="{n}" NumberOfVerts="{nverts}" NumberOfLines="0" '
         f'NumberOfStrips="0" NumberOfPolys="{npolys}">\n'
         f"<PointData{attrs}>{pd_tags}</PointData>\n"
+        + (f"<CellData>{cd_tags}</CellData>\n" if cd_tags else "") +
         f"<Points>{pts_tag}</Points>\n{cells}\n</Piece>\n</PolyData>\n"
         '<AppendedData encoding="raw">\n_'
     ).encode()
@@ -131,10 +134,22 @@ def frame_point_data(frame: Frame) -> tuple[np.ndarray, dict[str, np.ndarray]]:
 
 
 def write_vtp(path: str | os.PathLike, frame: Frame) -> Path:
-    """Write one frame as a ``.vtp`` file (atomically) and return its path."""
+    """Write one frame as a ``.vtp`` file (atomically) and return its path.
+
+    A mesh frame (``dump mesh/stl``, ``mesh/vtk``) becomes its surface with the per-cell
+    arrays as cell data; a particle frame one vertex per atom with point data.
+    """
     path = Path(path)
-    pts, data = frame_point_data(frame)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    if frame.mesh_cells is not None and frame.mesh_points is not None:
+        _, data = frame_point_data(frame)
+        for c in ("x", "y", "z"):
+            data.pop(c, None)
+        tmp.write_bytes(_xml_polydata(frame.mesh_points, {}, polys=frame.mesh_cells,
+                                      cell_data=data))
+        os.replace(tmp, path)
+        return path
+    pts, data = frame_point_data(frame)
     tmp.write_bytes(_xml_polydata(pts, data))
     os.replace(tmp, path)
     return path
