@@ -1,14 +1,24 @@
-"""``slitflow status``: one table of the run state of every case of a study."""
+"""``slitflow status``: one table of the run state of every case of a study.
+
+Everything comes from the case folders (``status.json``, which the runner rewrites every few
+seconds while a case runs), so the table is the same from any shell or host, with or without
+the ``slitflow run`` that started the cases. A ``status.json`` that cannot be read shows as
+``unknown`` with the reason, never as ``pending``: a finished case must not look unstarted.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
+import time
 from pathlib import Path
 
+from slitflow.folders import CaseFolder
 from slitflow.runner.progress import hms
-from slitflow.runner.status import read_status
 from slitflow.study.manifest import load_manifest
+
+ENDED = ("done", "failed", "unknown")
 
 
 def add_parser(sub) -> None:
@@ -16,40 +26,142 @@ def add_parser(sub) -> None:
                        description="Read every case's status.json and print one row per case.")
     p.add_argument("study_dir", type=Path, help="study folder")
     p.add_argument("--json", action="store_true", help="print the statuses as a JSON list")
+    p.add_argument("--watch", nargs="?", type=float, const=2.0, default=None, metavar="SECONDS",
+                   help="print the table again every SECONDS (default 2) until no case is "
+                        "running or queued")
     p.set_defaults(func=run)
+
+
+def _row(case_dir: Path, case_id: str) -> dict:
+    read = CaseFolder(case_dir).read_status()
+    if read.problem is not None:
+        if not case_dir.is_dir():
+            problem = f"{case_dir}: case folder is missing"
+        else:
+            problem = f"{case_dir / 'status.json'}: {read.problem}"
+        return {"id": case_id, "state": "unknown", "reason": "unreadable", "error": problem}
+    if read.status is None:
+        if CaseFolder(case_dir).outputs():
+            return {"id": case_id, "state": "unknown", "reason": "no_status",
+                    "error": f"{case_dir / 'status.json'}: status.json is missing but the "
+                             "folder holds run output"}
+        reason = None if case_dir.is_dir() else "no case folder"
+        return {"id": case_id, "state": "pending", "reason": reason}
+    return dict(read.status, id=str(read.status.get("id") or case_id))
 
 
 def rows(study_dir: Path) -> list[dict]:
     study = load_manifest(study_dir)
-    out = []
-    for c in study.get("cases", []):
-        st = read_status(Path(study_dir) / c.get("dir", c["id"])) or {
-            "id": c["id"], "state": "pending", "reason": None}
-        out.append(st)
+    out = [_row(Path(study_dir) / c.get("dir", c["id"]), c["id"]) for c in study["cases"]]
     from slitflow.runner import slurm
 
     overlay = slurm.status_overlay(study_dir)  # {} without a Slurm call if never submitted
     return [dict(st, state=overlay[st["id"]]["state"], slurm=overlay[st["id"]])
-            if st["id"] in overlay else st for st in out]
+            if st["id"] in overlay and st["state"] != "unknown" else st for st in out]
 
 
-def run(args: argparse.Namespace) -> int:
-    sts = rows(args.study_dir)
-    if args.json:
-        print(json.dumps(sts, indent=2))
-        return 0
-    print(f"{'case':24s} {'state':10s} {'reason':12s} {'sim time [s]':>16s} {'wall':>8s} "
-          f"{'restarts':>8s}  error")
+def _sim(st: dict) -> str:
+    tgt = st.get("target_step")
+    sim = f"{st.get('sim_time') or 0:.3f}"
+    if isinstance(tgt, int) and tgt > 0:
+        sim += f" ({100.0 * (st.get('step') or 0) / tgt:.0f}%)"
+    return sim
+
+
+def _wall(st: dict) -> float | None:
+    wall = st.get("wall_time_s") or 0.0
+    prog = st.get("progress") if st.get("state") == "running" else None
+    if isinstance(prog, dict) and isinstance(prog.get("run_wall_s"), int | float):
+        wall += prog["run_wall_s"]
+    return wall
+
+
+def table(sts: list[dict]) -> str:
+    lines = [f"{'case':24s} {'state':10s} {'reason':12s} {'sim time [s]':>16s} {'wall':>8s} "
+             f"{'steps/s':>8s} {'ETA':>8s} {'restarts':>8s}  error"]
     for st in sts:
-        tgt = st.get("target_step")
-        sim = f"{st.get('sim_time') or 0:.3f}"
-        if tgt:
-            sim += f" ({100.0 * (st.get('step') or 0) / tgt:.0f}%)"
-        print(f"{st['id']:24s} {st['state']:10s} {st.get('reason') or '-':12s} {sim:>16s} "
-              f"{hms(st.get('wall_time_s')):>8s} {st.get('restarts', 0):>8d}  "
-              f"{st.get('error') or ''}")
+        prog = st.get("progress") if st.get("state") == "running" else None
+        rate = eta = "-"
+        if isinstance(prog, dict):
+            rate = f"{prog.get('steps_per_s') or 0:.0f}"
+            eta = hms(prog.get("eta_s"))
+        state = st["state"]
+        restarts = st.get("restarts", 0)
+        if state == "unknown":
+            lines.append(f"{st['id']:24s} {state:10s} {st.get('reason') or '-':12s} "
+                         f"{'-':>16s} {'-':>8s} {'-':>8s} {'-':>8s} {'-':>8s}  {st['error']}")
+            continue
+        lines.append(f"{st['id']:24s} {state:10s} {st.get('reason') or '-':12s} {_sim(st):>16s} "
+                     f"{hms(_wall(st)):>8s} {rate:>8s} {eta:>8s} "
+                     f"{restarts if isinstance(restarts, int) else 0:>8d}  "
+                     f"{st.get('error') or ''}")
     counts: dict[str, int] = {}
     for st in sts:
         counts[st["state"]] = counts.get(st["state"], 0) + 1
-    print(", ".join(f"{v} {k}" for k, v in sorted(counts.items())))
-    return 0
+    lines.append(", ".join(f"{v} {k}" for k, v in sorted(counts.items())))
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    watch = getattr(args, "watch", None)
+    if watch is not None and not watch > 0:
+        from slitflow.errors import UserError
+
+        raise UserError(f"--watch must be a positive number of seconds, not {watch}")
+    while True:
+        sts = rows(args.study_dir)
+        if args.json:
+            print(json.dumps(sts, indent=2), flush=True)
+        else:
+            if watch is not None and sys.stdout.isatty():
+                print("\033[H\033[J", end="")
+            print(table(sts), flush=True)
+        if watch is None or all(st["state"] in ENDED for st in sts):
+            return 0
+        queued = any(isinstance(st.get("slurm"), dict) and st["state"] in ("pending", "queued")
+                     for st in sts)
+        if not any(_live(st) for st in sts) and not queued and \
+                not _runner_active(args.study_dir):
+            return 0
+        time.sleep(watch)
+        if not sys.stdout.isatty():
+            print(flush=True)
+
+
+def _live(st: dict) -> bool:
+    """A ``running`` case whose process still exists (as far as this host can tell)."""
+    import os
+    import socket
+
+    if st.get("state") != "running":
+        return False
+    pid = st.get("pid")
+    if st.get("host") == socket.gethostname() and isinstance(pid, int) and pid > 0:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        except OSError:
+            return True
+    return True
+
+
+def _runner_active(study_dir: Path) -> bool:
+    """True while a ``slitflow run`` holds the study's lock (its queued cases have no status
+    yet, so only the lock tells that more will start)."""
+    import fcntl
+    import os
+
+    try:
+        fd = os.open(Path(study_dir) / ".slitflow-run.lock", os.O_RDONLY)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return True
+    except OSError:
+        return False
+    finally:
+        os.close(fd)  # closing drops a lock we may have taken
+    return False

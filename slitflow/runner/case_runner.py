@@ -13,7 +13,6 @@ LIGGGHTS runs in its own session (process group): stopping a case kills the whol
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import queue
 import re
@@ -28,12 +27,15 @@ from pathlib import Path
 
 from slitflow import liggghts
 from slitflow.case import DECK, RESUME_DECK
+from slitflow.errors import UserError
+from slitflow.folders import CaseFolder, FolderError, rerun_refusal
 from slitflow.runner import resume
 from slitflow.runner.status import new_status, now, read_status, write_status
 
 LOG = "log.liggghts"
 RUN_LOG = "run.log"
 TERM_GRACE = 5.0  # s between SIGTERM and SIGKILL of the LIGGGHTS process group
+PROGRESS_EVERY = 2.0  # s of wall time between progress writes to status.json
 
 ProgressCb = Callable[[dict], None]
 _RESTART_READ = re.compile(r"restart file|read_restart|Invalid flag", re.IGNORECASE)
@@ -135,6 +137,8 @@ def _attempt(case_dir: Path, variables: dict, deck: str, np: int, thermo: Thermo
     out: list[str] = []
     why = None
     last_cb = 0.0
+    last_disk = time.monotonic()
+    written_step = thermo.step
     try:
         while True:
             try:
@@ -149,6 +153,9 @@ def _attempt(case_dir: Path, variables: dict, deck: str, np: int, thermo: Thermo
                 if thermo.feed(line) and progress_cb and time.monotonic() - last_cb > 0.5:
                     last_cb = time.monotonic()
                     progress_cb(dict(thermo.snapshot(), id=status["id"], state="running"))
+            if thermo.step != written_step and time.monotonic() - last_disk >= PROGRESS_EVERY:
+                last_disk, written_step = time.monotonic(), thermo.step
+                _write_progress(case_dir, status, thermo)
             if stop.is_set():
                 why = "interrupted"
             elif deadline is not None and time.monotonic() > deadline:
@@ -169,15 +176,35 @@ def _attempt(case_dir: Path, variables: dict, deck: str, np: int, thermo: Thermo
     return proc.returncode, "".join(out), why
 
 
-def _case_info(case_dir: Path) -> dict:
+def _write_progress(case_dir: Path, status: dict, thermo: Thermo) -> None:
+    """Where the running case stands, into ``status.json`` (atomically), so that
+    ``slitflow status`` from any shell or host, and the Slurm backend, see it move."""
+    snap = thermo.snapshot()
+    status.update(step=snap["step"], sim_time=snap["sim_time"], target_step=snap["target_step"],
+                  progress={"step": snap["step"], "sim_time": snap["sim_time"],
+                            "target_time": snap["target_time"], "atoms": snap["atoms"],
+                            "steps_per_s": round(snap["steps_per_s"], 3),
+                            "eta_s": None if snap["eta_s"] is None else round(snap["eta_s"], 1),
+                            "run_wall_s": round(time.monotonic() - thermo.t0, 1),
+                            "updated": now()})
     try:
-        manifest = json.loads((case_dir / "case.json").read_text())
-        d = manifest["derived"]
-        run = manifest["parameters"]["run"]
-        return {"id": manifest["id"], "dt": float(d["timestep"]), "steps": d["steps"],
-                "halt_ke": float(run["halt_ke"])}
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise FileNotFoundError(f"{case_dir}: no readable case.json ({exc})") from exc
+        write_status(case_dir, status)
+    except OSError:
+        pass  # a full or flaky disk must not stop the run; the final status is retried
+
+
+def _case_info(case_dir: Path) -> dict:
+    """What the runner needs of ``case.json``; :class:`FolderError` (one line) if unreadable."""
+    folder = CaseFolder(case_dir)
+    manifest = folder.case_json()
+    d = manifest["derived"]
+    try:
+        halt_ke = float(manifest["parameters"]["run"]["halt_ke"])
+    except (KeyError, TypeError, ValueError):
+        raise FolderError(folder.case_json_path,
+                          "case.json: parameters.run.halt_ke is missing or not a number") from None
+    return {"id": manifest["id"], "dt": float(d["timestep"]), "steps": d["steps"],
+            "halt_ke": halt_ke}
 
 
 def run_case(case_dir: Path | str, np: int = 1, timeout: float | None = None,
@@ -192,6 +219,9 @@ def run_case(case_dir: Path | str, np: int = 1, timeout: float | None = None,
     """
     case_dir = Path(case_dir).resolve()
     info = _case_info(case_dir)
+    refusal = rerun_refusal(case_dir, force=fresh)
+    if refusal:
+        raise FolderError(case_dir / "status.json", refusal.split(": ", 1)[1])
     stop = stop or threading.Event()
     target, dt, chunk = info["steps"]["end"], info["dt"], info["steps"]["chunk"]
     status = read_status(case_dir) or new_status(info["id"])
@@ -253,6 +283,7 @@ def run_case(case_dir: Path | str, np: int = 1, timeout: float | None = None,
                 continue
             break
 
+    status.pop("progress", None)
     status["wall_time_s"] = round(status.get("wall_time_s", 0.0) + time.monotonic() - t_start, 3)
     status.update(finished=now(), exit_code=rc, step=thermo.step, sim_time=thermo.step * dt)
     if why == "interrupted":
@@ -299,10 +330,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def main_args(args: argparse.Namespace) -> int:
-    """Standalone run of one case; exit 0 done, 1 failed, 3 interrupted (resumable)."""
+    """Standalone run of one case; exit 0 done, 1 failed, 3 interrupted (resumable), 2 refused
+    (unreadable case.json, or unreadable status.json next to existing output)."""
     stop = threading.Event()
     install_stop_handlers(stop)
-    st = run_case(args.case_dir, np=args.np, timeout=args.timeout, stop=stop, fresh=args.fresh)
+    try:
+        st = run_case(args.case_dir, np=args.np, timeout=args.timeout, stop=stop,
+                      fresh=args.fresh)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     print(f"{st['id']}: {st['state']} ({st['reason']})"
           + (f": {st['error']}" if st.get("error") else ""))
     return {"done": 0, "failed": 1}.get(st["state"], 3)

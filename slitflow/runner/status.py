@@ -52,12 +52,14 @@ def new_status(case_id: str) -> dict:
 
 
 def read_status(case_dir: Path) -> dict | None:
-    """The case's status, or None when it has none (never run) or it is unreadable."""
-    try:
-        data = json.loads((Path(case_dir) / STATUS).read_text())
-    except (OSError, ValueError):
-        return None
-    return data if isinstance(data, dict) and data.get("state") in STATES else None
+    """The case's status, or None when it has none (never run) or it is unreadable.
+
+    Callers that must tell the two apart (``slitflow status``, ``run``'s refusal to overwrite
+    a finished case) use :meth:`slitflow.folders.CaseFolder.read_status` instead.
+    """
+    from slitflow.folders import CaseFolder
+
+    return CaseFolder(case_dir).read_status().status
 
 
 def write_status(case_dir: Path, status: dict) -> None:

@@ -1,12 +1,13 @@
 """Reading ``study.json``, the list of cases ``prepare`` wrote (``docs/case-folder.md``).
 
 Every command after ``prepare`` (run, status, report, cancel, the Slurm backend) starts here, so
-a folder that is not a prepared study gets the same one-line error from all of them.
+a folder that is not a prepared study, or whose study.json is empty, truncated, not UTF-8, or
+holds the wrong types, gets the same one-line error from all of them (checked here once, so no
+command meets a case entry without an ``id`` later).
 """
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from slitflow.errors import UserError
@@ -18,10 +19,27 @@ def load_manifest(study_dir: str | Path) -> dict:
     if not path.is_file():
         raise UserError(f"{study_dir}: not a prepared study (no study.json); "
                         f"run `slitflow prepare` first")
+    from slitflow.folders import FolderError, read_json_object
+
     try:
-        data = json.loads(path.read_text())
-        if not isinstance(data.get("cases"), list):
-            raise ValueError("no list of cases")
-    except (ValueError, AttributeError) as exc:
-        raise UserError(f"{path}: unreadable ({exc})") from None
+        data = read_json_object(path, "study.json")
+    except FolderError as exc:
+        raise UserError(f"{exc}; run `slitflow prepare` again to rewrite it") from None
+    cases = data.get("cases")
+    if not isinstance(cases, list):
+        raise UserError(f"{path}: study.json: field 'cases' is "
+                        f"{'missing' if 'cases' not in data else 'a ' + type(cases).__name__}, "
+                        f"expected a list; run `slitflow prepare` again to rewrite it")
+    seen: set[str] = set()
+    for k, c in enumerate(cases):
+        if not isinstance(c, dict) or not isinstance(c.get("id"), str) or not c["id"]:
+            raise UserError(f"{path}: study.json: case {k + 1} has no 'id' string; "
+                            f"run `slitflow prepare` again to rewrite it")
+        d = c.get("dir", c["id"])
+        if not isinstance(d, str) or not d or Path(d).is_absolute() or ".." in Path(d).parts:
+            raise UserError(f"{path}: study.json: case {c['id']!r}: 'dir' must be a folder "
+                            f"name inside the study, not {d!r}")
+        if c["id"] in seen:
+            raise UserError(f"{path}: study.json: case id {c['id']!r} appears twice")
+        seen.add(c["id"])
     return data
