@@ -26,6 +26,7 @@ COMMANDS: dict[str, tuple[str, str | None]] = {
     "run-case": ("slitflow.runner.cli", None),
     "status": ("slitflow.commands.status", "show the run state of every case of a study"),
     "report": ("slitflow.report.cli", "metrics, figures and report.md/html of a run study"),
+    "archive": ("slitflow.archive.cli", "a compact, self-describing copy of a study's results"),
     "convert": ("slitflow.io.cli", "convert LIGGGHTS text dumps to HDF5 or a ParaView time "
                                    "series"),
     "verify": ("slitflow.verify.cli", "check LIGGGHTS' contact laws against the kernel and "

@@ -1,13 +1,13 @@
-"""Metrics of one case folder (docs/case-folder.md) from its real LIGGGHTS output.
+"""Metrics of one case: stage (b), per-case tables -> one metrics row (paper Section 3).
 
-Reads ``case.json``, ``post/series.txt`` and the dump frames (streamed one frame at a time via
-:func:`slitflow.io.iter_frames`, only the needed columns, so memory stays bounded) and applies
-the pure definitions of :mod:`slitflow.metrics.core` (paper Section 3).
+The tables come from :func:`slitflow.metrics.tables.read_case_folder` (a run folder's real
+LIGGGHTS output) or from an archive (:mod:`slitflow.archive`); this module does not know which,
+so ``slitflow report`` gives the same row for both. The definitions are the pure functions of
+:mod:`slitflow.metrics.core`.
 """
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -15,21 +15,24 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from slitflow import liggghts
 from slitflow.metrics import core
 from slitflow.metrics.config import DEFAULT, MetricsConfig
+from slitflow.metrics.tables import CaseTables, case_geometry, read_case_folder, read_state
 
 #: Order of the per-case columns in metrics.csv (the study-level ones are appended later).
 COLUMNS = [
     "case", "slope", "slit_width", "slit_over_r", "closed", "replicate", "seed", "model",
     "rolling", "state", "reason", "t_end", "t0", "arch_height_over_Hbar", "pct_not_retained",
-    "F_max_N", "F_max_N_ma", "M_max_x", "M_max_over", "F_over_F0", "F_over_Fst", "F_st_N",
-    "F0_N", "t_lag", "t_lag_ma", "jammed", "passed_mass", "retained_mass", "released_mass",
-    "mass_balance_error", "approach_depth", "approach_velocity", "front_velocity", "froude",
-    "n_frames", "flags",
+    "F_max_N", "F_max_N_avg", "F_max_N_ma", "M_max_x", "M_max_over", "M_max_over_avg",
+    "F_over_F0", "F_over_Fst", "F_st_N", "F0_N", "t_lag", "t_lag_ma", "jammed", "passed_mass",
+    "retained_mass", "released_mass", "mass_balance_error", "approach_depth",
+    "approach_velocity", "front_velocity", "froude", "approach_source", "n_frames", "flags",
 ]
 
-_NEED = ["type", "x", "y", "z", "vx", "vy", "vz", "radius", "mass"]
+#: Flag prefixes that mark a case as flagged in report.md (a problem with its data, not a note).
+PROBLEMS = ("corrupt", "series", "mass balance", "no dump", "case.h5", "case.json",
+            "status.json", "no post/series.txt", "empty series", "dump lacks", "archive",
+            "passed_particles.txt")
 
 
 @dataclass
@@ -42,146 +45,145 @@ class CaseResult:
     series: pd.DataFrame | None = None
     flags: list[str] = field(default_factory=list)
 
+    @property
+    def problems(self) -> list[str]:
+        return [f for f in self.flags if f.startswith(PROBLEMS)]
+
 
 def case_state(case_dir: Path) -> tuple[str, str | None]:
     """(state, reason) from ``status.json``; without one (a bare ``liggghts`` run) from the
     ``SLITFLOW_HALT`` line in ``log.liggghts``/``out.txt``; else ``("pending", None)``."""
-    try:
-        st = json.loads((case_dir / "status.json").read_text())
-        if isinstance(st, dict) and "state" in st:
-            return str(st.get("state")), st.get("reason")
-    except (OSError, ValueError):
-        pass
-    for name in ("log.liggghts", "out.txt"):
-        halt = liggghts.halt_line(liggghts.read_text(case_dir / name))
-        if halt:
-            return "done", halt["reason"]
-    return "pending", None
+    state, reason, _, _ = read_state(Path(case_dir))
+    return state, reason
 
 
-def _frames(case_dir: Path, cols: list[str]):
-    """Frames of the case, streamed; returns (reader, iterator). Private adapter around io."""
-    from slitflow.io import iter_frames
-    try:
-        reader = iter_frames(str(case_dir / "post" / "particles_*.dump"), on_error="ignore",
-                             columns=cols)
-    except FileNotFoundError:
-        return None
-    return reader
-
-
-def case_metrics(case_dir: str | Path, cfg: MetricsConfig = DEFAULT) -> CaseResult:
-    """Compute one case's metrics row; a case that is not done comes back with ``ok=False``."""
-    from slitflow.io.series import read_series
-
-    case_dir = Path(case_dir)
-    cj = json.loads((case_dir / "case.json").read_text())
-    c, d = cj["case"], cj["derived"]
+def blank_row(case_id: str, entry: dict | None = None) -> dict:
+    """A metrics row of NaNs, with the study.json fields of the case when known."""
     row: dict = {k: math.nan for k in COLUMNS}
-    row.update(case=c["id"], slope=c["slope"], slit_width=c["slit_width"],
-               slit_over_r=c["slit_over_r"], closed=bool(c["closed"]),
-               replicate=c.get("replicate", 1), seed=c.get("seed"), model=c.get("model"),
-               rolling=c.get("rolling"), released_mass=d["released_mass"], flags="")
-    state, reason = case_state(case_dir)
-    row.update(state=state, reason=reason)
-    flags: list[str] = []
-    series_path = case_dir / "post" / "series.txt"
-    if state != "done" or not series_path.exists():
-        if state == "done":
-            flags.append("no post/series.txt")
+    row.update({k: (entry or {}).get(k) for k in ("slope", "slit_width", "slit_over_r",
+                                                   "closed", "replicate", "seed", "model",
+                                                   "rolling")})
+    row.update(case=case_id, state="missing", reason=None, flags="", approach_source="")
+    return row
+
+
+def failed_result(case_id: str, entry: dict | None, state: str, reason: str) -> CaseResult:
+    """A case that cannot be evaluated at all (unusable case.json, not in an archive, ...)."""
+    row = blank_row(case_id, entry)
+    row.update(state=state, flags=reason)
+    return CaseResult(row, False, flags=[reason])
+
+
+def _approach(t: CaseTables, s: pd.DataFrame, t0: float,
+              cfg: MetricsConfig) -> tuple[core.ApproachFlow, str]:
+    """From the series' gauge columns when the deck printed them, else from the frames: the
+    last frame before t0 whose gauge section holds grains (else the last frame before t0)."""
+    c = t.case_json["case"]
+    _, diameter = case_geometry(t.case_json)
+    if {"ap_count", "ap_vx", "ap_depth"} <= set(s.columns):
+        return core.approach_from_series(s["time"], s["ap_count"], s["ap_vx"], s["ap_depth"], t0,
+                                         diameter=diameter, slope_deg=float(c["slope"]),
+                                         cfg=cfg), "series"
+    fr = t.frames
+    out = core.ApproachFlow()
+    if fr is None or math.isnan(t0):
+        return out, "frames"
+    before = np.flatnonzero(fr.time < t0)
+    if not before.size:
+        return out, "frames"
+    occupied = before[~np.isnan(fr.ap_depth[before])]
+    k = int(occupied[-1] if occupied.size else before[-1])
+    out.depth, out.gauge_velocity = float(fr.ap_depth[k]), float(fr.ap_vx[k])
+    out.front_velocity = float(fr.front_vx[k])
+    if out.depth > 0:
+        out.froude = out.front_velocity / math.sqrt(
+            core.G * out.depth * math.cos(math.radians(float(c["slope"]))))
+    return out, "frames"
+
+
+def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResult:
+    """Stage (b): one case's metrics row; a case that is not done comes back ``ok=False``."""
+    cj = t.case_json
+    c, d = cj["case"], cj["derived"]
+    row = blank_row(c["id"])
+    row.update(slope=c["slope"], slit_width=c["slit_width"], slit_over_r=c["slit_over_r"],
+               closed=bool(c["closed"]), replicate=c.get("replicate", 1), seed=c.get("seed"),
+               model=c.get("model"), rolling=c.get("rolling"),
+               released_mass=d["released_mass"], state=t.state, reason=t.reason)
+    flags = list(t.flags)
+
+    def give_up() -> CaseResult:
         row["flags"] = "; ".join(flags)
         return CaseResult(row, False, flags=flags)
-    try:
-        s = read_series(series_path, on_error="ignore")
-    except Exception as exc:  # unreadable series: flag, never crash the report
-        flags.append(f"series unreadable: {exc}")
-        row["flags"] = "; ".join(flags)
-        return CaseResult(row, False, flags=flags)
-    if s.attrs.get("errors"):
-        flags.append(f"series: {len(s.attrs['errors'])} bad line(s)")
+
+    if t.state != "done" or t.series is None:
+        return give_up()
+    s = t.series
     if len(s) == 0:
         flags.append("empty series")
-        row["flags"] = "; ".join(flags)
-        return CaseResult(row, False, flags=flags)
+        return give_up()
 
-    t = s["time"].to_numpy(float)
-    fm = core.force_metrics(t, s["fx"], s["fy"], s["fz"], s["mx"], s["my"], cfg)
+    tt = s["time"].to_numpy(float)
+    fm = core.force_metrics(tt, s["fx"], s["fy"], s["fz"], s["mx"], s["my"], cfg)
+    f_avg, m_avg = core.averaged_peaks(s["fx_avg"] if "fx_avg" in s else None,
+                                       s["my_avg"] if "my_avg" in s else None)
     released = float(d["released_mass"])
     grain_mass = float(d["grain_mass"])
     pm = s["passed_mass"].to_numpy(float)
-    s = s.assign(fx_ma=core.moving_average(t, s["fx"].to_numpy(float), cfg.ma_window),
+    s = s.assign(fx_ma=core.moving_average(tt, s["fx"].to_numpy(float), cfg.ma_window),
                  pct_not_retained=100.0 * pm / released)
-    row.update(t_end=float(t[-1]), t0=fm.t0, F_max_N=fm.F_max_N, F_max_N_ma=fm.F_max_N_ma,
-               M_max_x=fm.M_max_x, M_max_over=fm.M_max_over, F_st_N=fm.F_st_N,
-               F_over_Fst=fm.F_over_Fst, t_lag=fm.t_lag, t_lag_ma=fm.t_lag_ma,
-               passed_mass=float(pm[-1]), pct_not_retained=100.0 * float(pm[-1]) / released)
-    if reason != "quiescent":
-        flags.append(f"not quiescent at the end (reason={reason}): F_st and %nr at end of run")
+    row.update(t_end=float(tt[-1]), t0=fm.t0, F_max_N=fm.F_max_N, F_max_N_ma=fm.F_max_N_ma,
+               F_max_N_avg=f_avg, M_max_x=fm.M_max_x, M_max_over=fm.M_max_over,
+               M_max_over_avg=m_avg, F_st_N=fm.F_st_N, F_over_Fst=fm.F_over_Fst,
+               t_lag=fm.t_lag, t_lag_ma=fm.t_lag_ma, passed_mass=float(pm[-1]),
+               pct_not_retained=100.0 * float(pm[-1]) / released)
+    if t.reason != "quiescent":
+        flags.append(f"not quiescent at the end (reason={t.reason}): F_st and %nr at end of run")
 
-    # ---- frames: arch history, approach flow, mass balance (one frame in memory at a time)
-    b = d["barrier"]
-    diameter = 2.0 * float(d.get("contact", {}).get("radius", 0.0)) or \
-        float(cj["parameters"]["particles"]["diameter"])
-    geom = core.SlitGeometry(barrier_x=float(b["x"]), thickness=float(b["thickness"]),
-                             height=float(b["height"]), slits=b.get("slits") or [],
-                             diameter=diameter)
-    cols = _NEED + (["omegax", "omegay", "omegaz"] if cfg.ke_rotational else [])
-    dt = float(d["timestep"])
-    times, history = [], []
-    approach = core.ApproachFlow()
-    last = None
-    reader = _frames(case_dir, cols)
-    n_frames = 0
-    if reader is not None:
-        for fr in reader:
-            n_frames += 1
-            tf = fr.timestep * dt
-            g = fr["type"] == 1
-            x, y, z = fr["x"][g], fr["y"][g], fr["z"][g]
-            m = fr["mass"][g]
-            v2 = fr["vx"][g] ** 2 + fr["vy"][g] ** 2 + fr["vz"][g] ** 2
-            ke = 0.5 * m * v2
-            if cfg.ke_rotational:
-                w2 = fr["omegax"][g] ** 2 + fr["omegay"][g] ** 2 + fr["omegaz"][g] ** 2
-                ke = ke + 0.5 * 0.4 * m * fr["radius"][g] ** 2 * w2
-            if geom.slits:
-                _, _, halted = core.interval_state(x, y, z, ke, geom, cfg)
-                times.append(tf)
-                history.append(halted)
-            if not math.isnan(fm.t0) and tf < fm.t0:
-                af = core.approach_from_frame(
-                    x, z, fr["vx"][g], fr["radius"][g], barrier_x=geom.barrier_x,
-                    diameter=diameter, slope_deg=float(c["slope"]), cfg=cfg)
-                # keep the last frame before t0 whose gauge section holds grains
-                if not math.isnan(af.depth) or math.isnan(approach.depth):
-                    approach = af
-            last = (fr.timestep, float(np.sum(m[x < float(d["gauge_x"])])))
-        if reader.errors:
-            flags.append(f"corrupt dump: {reader.errors[0]}"
-                         + (f" (+{len(reader.errors) - 1} more)" if len(reader.errors) > 1
-                            else ""))
+    fr = t.frames
+    n_frames = 0 if fr is None else len(fr)
     row["n_frames"] = n_frames
     if n_frames == 0:
         flags.append("no dump frames")
-    if last is not None:
-        step, retained = last
-        k = int(np.searchsorted(s["step"].to_numpy(), step, side="right")) - 1
+    else:
+        k = int(np.searchsorted(s["step"].to_numpy(), fr.step[-1], side="right")) - 1
         passed_then = float(pm[k]) if k >= 0 else 0.0
-        row["retained_mass"] = retained
-        row["mass_balance_error"] = released - retained - passed_then
+        row["retained_mass"] = float(fr.retained_mass[-1])
+        row["mass_balance_error"] = released - row["retained_mass"] - passed_then
         if abs(row["mass_balance_error"]) > grain_mass:
             flags.append(f"mass balance off by {row['mass_balance_error']:.3g} kg "
                          f"(> one grain, {grain_mass:.3g} kg)")
-    row.update(approach_depth=approach.depth, approach_velocity=approach.gauge_velocity,
-               front_velocity=approach.front_velocity, froude=approach.froude)
+    ap, source = _approach(t, s, fm.t0, cfg)
+    row.update(approach_depth=ap.depth, approach_velocity=ap.gauge_velocity,
+               front_velocity=ap.front_velocity, froude=ap.froude, approach_source=source)
 
     arch = None
+    geom, _ = case_geometry(cj)
     if geom.slits and not c["closed"]:
-        arch = core.arch_from_history(np.array(times), np.array(history).reshape(-1,
-                                      cfg.n_intervals), fm.t0, cfg)
+        if fr is None:
+            fr_times, halted = np.zeros(0), np.zeros((0, cfg.n_intervals), bool)
+        else:
+            ke = fr.ke + fr.ke_rot if cfg.ke_rotational else fr.ke
+            if cfg.ke_rotational and n_frames and np.isnan(fr.ke_rot).all():
+                flags.append("dump has no omega columns: --ke-rotational ignored")
+                ke = fr.ke
+            fr_times, halted = fr.time, core.halted_intervals(fr.count, ke, cfg)
+        arch = core.arch_from_history(fr_times, halted.reshape(-1, cfg.n_intervals), fm.t0, cfg)
         row["arch_height_over_Hbar"] = arch.arch_height_over_Hbar
-        row["jammed"] = core.is_jammed(t, pm, grain_mass, arch.arch_height_over_Hbar, cfg)
+        row["jammed"] = core.is_jammed(tt, pm, grain_mass, arch.arch_height_over_Hbar, cfg)
     else:
         row["F_over_F0"] = 1.0
     row["flags"] = "; ".join(flags)
     return CaseResult(row, True, arch=arch, series=s, flags=flags)
+
+
+def case_metrics(case_dir: str | Path, cfg: MetricsConfig = DEFAULT) -> CaseResult:
+    """Both stages on one run folder (a case.json that cannot be used gives a flagged row)."""
+    from slitflow.metrics.tables import CaseReadError
+
+    case_dir = Path(case_dir)
+    try:
+        tables = read_case_folder(case_dir, cfg)
+    except CaseReadError as exc:
+        return failed_result(case_dir.name, None, exc.state, str(exc))
+    return metrics_from_tables(tables, cfg)

@@ -104,6 +104,19 @@ def force_metrics(t: np.ndarray, fx: np.ndarray, fy: np.ndarray, fz: np.ndarray,
         F_st_N=float(np.mean(fx[tail])))
 
 
+def averaged_peaks(fx_avg=None, my_avg=None) -> tuple[float, float]:
+    """(F_max_N_avg, M_max_over_avg) from the step-averaged barrier columns (``fix ave/time``).
+
+    Built exactly like F_max_N = max fx and M_max_over = max |my|, but on averages over every
+    step of each series interval, so the peak no longer depends on which step the series
+    happens to sample. NaN for a column that is missing (older decks) or empty.
+    """
+    def peak(a, f):
+        a = None if a is None else np.asarray(a, float)
+        return float(f(a)) if a is not None and a.size else math.nan
+    return peak(fx_avg, np.max), peak(my_avg, lambda a: np.max(np.abs(a)))
+
+
 # --------------------------------------------------------------------------- arch
 
 
@@ -122,16 +135,17 @@ class SlitGeometry:
                 self.barrier_x + self.thickness + cfg.window_down_D * self.diameter)
 
 
-def interval_state(x, y, z, ke, geom: SlitGeometry, cfg: MetricsConfig = DEFAULT
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per height interval of one frame: (grain count, summed KE [J], halted flag).
+def interval_sums(x, y, z, weights: Sequence, geom: SlitGeometry, cfg: MetricsConfig = DEFAULT
+                  ) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Per height interval of one frame: grain count and the sum of each per-grain ``weights``.
 
     A grain belongs to the slit volume when its centre is inside any slit's y range, inside the
     x window and 0 <= z <= H_bar; its interval is ``floor(z / (H_bar / n))`` (the top edge goes
-    to the last interval). Halted = occupied and KE sum < ``cfg.ke_threshold`` (Sec. 3).
+    to the last interval). Why sums and not the halted flag: (count, KE sum) per interval is all
+    the arch metric needs, so an archive that keeps them can re-apply any KE threshold.
     """
     n = cfg.n_intervals
-    x, y, z, ke = (np.asarray(a, float) for a in (x, y, z, ke))
+    x, y, z = (np.asarray(a, float) for a in (x, y, z))
     xlo, xhi = geom.window(cfg)
     iny = np.zeros(x.shape, bool)
     for lo, hi in geom.slits:
@@ -139,9 +153,21 @@ def interval_state(x, y, z, ke, geom: SlitGeometry, cfg: MetricsConfig = DEFAULT
     sel = iny & (x >= xlo) & (x <= xhi) & (z >= 0) & (z <= geom.height)
     k = np.minimum((z[sel] / (geom.height / n)).astype(int), n - 1)
     count = np.bincount(k, minlength=n)
-    kesum = np.bincount(k, weights=ke[sel], minlength=n)
-    halted = (count > 0) & (kesum < cfg.ke_threshold)
-    return count, kesum, halted
+    sums = [np.bincount(k, weights=np.asarray(w, float)[sel], minlength=n) for w in weights]
+    return count, sums
+
+
+def halted_intervals(count: np.ndarray, kesum: np.ndarray, cfg: MetricsConfig = DEFAULT
+                     ) -> np.ndarray:
+    """Halted = occupied and summed KE below ``cfg.ke_threshold`` (Sec. 3); any array shape."""
+    return (np.asarray(count) > 0) & (np.asarray(kesum, float) < cfg.ke_threshold)
+
+
+def interval_state(x, y, z, ke, geom: SlitGeometry, cfg: MetricsConfig = DEFAULT
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per height interval of one frame: (grain count, summed KE [J], halted flag)."""
+    count, (kesum,) = interval_sums(x, y, z, [ke], geom, cfg)
+    return count, kesum, halted_intervals(count, kesum, cfg)
 
 
 @dataclass
@@ -226,6 +252,36 @@ def approach_from_frame(x, z, vx, radius, *, barrier_x: float, diameter: float, 
     xf = float(np.max(x[up]))
     band = up & (x >= xf - cfg.front_band_D * diameter)
     out.front_velocity = float(np.mean(vx[band]))
+    if out.depth > 0:
+        out.froude = out.front_velocity / math.sqrt(G * out.depth
+                                                    * math.cos(math.radians(slope_deg)))
+    return out
+
+
+def approach_from_series(t, ap_count, ap_vx, ap_depth, t0: float, *, diameter: float,
+                         slope_deg: float, cfg: MetricsConfig = DEFAULT) -> ApproachFlow:
+    """Approach flow from the gauge columns the deck prints every series interval.
+
+    Why: the frame-based estimate sees the gauge only once per dump interval (one or two frames
+    before impact); the series sees it every ``output.series_interval``. The rows with
+    ``ap_count >= 1`` and ``t < t0`` define the approach:
+
+    * depth = mean of ``ap_depth`` (max z + r in the gauge section) over them, approach
+      velocity = mean of ``ap_vx`` (mean vx in the section);
+    * front velocity = ``gauge_upstream_D`` D / (t0 - t_first), t_first the first such row (the
+      front's travel time from the gauge centre to the barrier face);
+    * Fr = v_front / sqrt(g h cos(theta)). NaN when no row qualifies (or t0 is NaN).
+    """
+    t, n, vx, h = (np.asarray(a, float) for a in (t, ap_count, ap_vx, ap_depth))
+    out = ApproachFlow()
+    rows = (n >= 1) & (t < t0)
+    if not rows.any():
+        return out
+    t_first = float(t[rows][0])
+    out.time = t_first
+    out.depth = float(np.mean(h[rows]))
+    out.gauge_velocity = float(np.mean(vx[rows]))
+    out.front_velocity = cfg.gauge_upstream_D * diameter / (t0 - t_first)
     if out.depth > 0:
         out.froude = out.front_velocity / math.sqrt(G * out.depth
                                                     * math.cos(math.radians(slope_deg)))

@@ -16,36 +16,55 @@ import numpy as np
 import pandas as pd
 
 from slitflow.metrics import core
-from slitflow.metrics.case import COLUMNS, CaseResult, case_metrics
+from slitflow.metrics.case import COLUMNS, CaseResult, failed_result, metrics_from_tables
 from slitflow.metrics.config import DEFAULT, MetricsConfig
+from slitflow.metrics.tables import CaseReadError, read_case_folder
 from slitflow.study.manifest import load_manifest
 
 GROUP = ["slope", "slit_over_r", "closed", "model", "rolling"]
 #: Metrics averaged over replicates.
-NUMERIC = ["t0", "arch_height_over_Hbar", "pct_not_retained", "F_max_N", "F_max_N_ma",
-           "M_max_x", "M_max_over", "F_over_F0", "F_over_Fst", "F_st_N", "t_lag", "t_lag_ma",
-           "approach_depth", "approach_velocity", "front_velocity", "froude"]
+NUMERIC = ["t0", "arch_height_over_Hbar", "pct_not_retained", "F_max_N", "F_max_N_avg",
+           "F_max_N_ma", "M_max_x", "M_max_over", "M_max_over_avg", "F_over_F0", "F_over_Fst",
+           "F_st_N", "t_lag", "t_lag_ma", "approach_depth", "approach_velocity",
+           "front_velocity", "froude"]
+
+
+def table_source(study_dir: Path, cfg: MetricsConfig):
+    """``load(entry) -> CaseTables`` for a study folder, or for an archive (``archive.json``).
+
+    Why one function: ``report`` treats both the same from here on; only stage (a) differs
+    (parse the dumps of a run folder, or read the stored tables of an archive).
+    """
+    from slitflow.archive.layout import is_archive
+
+    if is_archive(study_dir):
+        from slitflow.archive.read import ArchiveReader
+        return ArchiveReader(study_dir, cfg).load
+
+    def load(entry: dict):
+        return read_case_folder(study_dir / entry.get("dir", entry["id"]), cfg)
+    return load
 
 
 def compute_study(study_dir: str | Path, cfg: MetricsConfig = DEFAULT,
                   progress=None) -> tuple[pd.DataFrame, dict[str, CaseResult]]:
-    """Metrics of every case of a study (one row each, ``COLUMNS`` order), F/F0 filled in."""
+    """Metrics of every case of a study or archive (one row each, ``COLUMNS`` order), F/F0
+    filled in. A case whose inputs are missing or unusable gets a row with the reason."""
     study_dir = Path(study_dir)
     study = load_manifest(study_dir)
+    load = table_source(study_dir, cfg)
     results: dict[str, CaseResult] = {}
     for entry in study["cases"]:
-        cdir = study_dir / entry["dir"]
         if progress:
             progress(entry["id"])
-        if not (cdir / "case.json").exists():
-            row = {k: math.nan for k in COLUMNS}
-            row.update({k: entry.get(k) for k in ("slope", "slit_width", "slit_over_r", "closed",
-                                                  "replicate", "seed", "model", "rolling")})
-            row.update(case=entry["id"], state="missing", reason=None,
-                       flags="case folder or case.json missing")
-            results[entry["id"]] = CaseResult(row, False, flags=[row["flags"]])
-            continue
-        results[entry["id"]] = case_metrics(cdir, cfg)
+        try:
+            results[entry["id"]] = metrics_from_tables(load(entry), cfg)
+        except CaseReadError as exc:
+            results[entry["id"]] = failed_result(entry["id"], entry, exc.state, str(exc))
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            # data that passed the readers but not the definitions: flag, go on
+            results[entry["id"]] = failed_result(entry["id"], entry, "invalid",
+                                                 f"metrics failed: {type(exc).__name__}: {exc}")
     df = pd.DataFrame([r.row for r in results.values()], columns=COLUMNS)
     fill_f0(df)
     return df, results

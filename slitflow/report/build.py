@@ -41,6 +41,11 @@ class ReportResult:
     results: dict[str, CaseResult]
     figures: dict[str, list[Path]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    out: Path | None = None
+    archive: bool = False
+
+    def __post_init__(self):
+        self.out = self.study_dir if self.out is None else self.out
 
 
 def _atomic(path: Path, write) -> None:
@@ -98,8 +103,9 @@ def write_h5_summary(path: Path, df: pd.DataFrame, summary: pd.DataFrame,
                     a.create_dataset("halted", data=res.arch.halted_history)
                 s = g.create_group("series")
                 for col in ("time", "fx", "fx_ma", "mx", "my", "passed_mass",
-                            "pct_not_retained", "ke"):
-                    s.create_dataset(col, data=res.series[col].to_numpy(float))
+                            "pct_not_retained", "ke", "fx_avg", "my_avg"):
+                    if col in res.series:
+                        s.create_dataset(col, data=res.series[col].to_numpy(float))
     _atomic(path, w)
 
 
@@ -122,14 +128,13 @@ def _md_table(df: pd.DataFrame, cols) -> list[str]:
 
 
 def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
-    df, root = rep.metrics, rep.study_dir
-    study = load_manifest(root)
+    df, root = rep.metrics, rep.out
+    study = load_manifest(rep.study_dir)
     done = df[df["state"] == "done"]
     skipped = df[df["state"] != "done"]
-    flagged = [(cid, r) for cid, r in rep.results.items() if r.ok and any(
-        f.startswith(("corrupt", "series:", "mass balance", "no dump", "case.h5"))
-        for f in r.flags)]
-    out = [f"# slitflow report: {study.get('name', root.name)}", "",
+    flagged = [(cid, r) for cid, r in rep.results.items()
+               if r.row.get("state") == "done" and r.problems]
+    out = [f"# slitflow report: {study.get('name', rep.study_dir.name)}", "",
            f"{len(df)} cases: {len(done)} done, {len(skipped)} skipped, "
            f"{len(flagged)} flagged. Metric definitions: docs/metrics.md "
            "(paper Section 3). Units SI.", "", "## Metrics", ""]
@@ -158,7 +163,7 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
     for cid, r in flagged:
         out.append(f"- **{cid}** flagged: {'; '.join(r.flags)}")
     notes = [f"- {cid}: {'; '.join(r.flags)}" for cid, r in rep.results.items()
-             if r.ok and r.flags and (cid, r) not in flagged]
+             if r.ok and r.flags and not r.problems]
     if notes:
         out += ["", "Notes:", ""] + notes
     out += [""] + [f"- {n}" for n in rep.notes]
@@ -248,28 +253,40 @@ def _io_hooks(case_dir: Path, *, h5: bool, vtk: bool) -> list[str]:
 
 
 def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures: bool = True,
-                 h5: bool = True, vtk: bool = True, progress=None) -> ReportResult:
-    """Compute every metric of a study and write the report files at its root."""
+                 h5: bool = True, vtk: bool = True, progress=None,
+                 out: str | Path | None = None) -> ReportResult:
+    """Compute every metric of a study (or an archive) and write the report files into ``out``
+    (default: the study folder). From an archive the per-case ``case.h5`` and ParaView files
+    are not written (their dumps are not archived); everything else is the same."""
+    from slitflow.archive.layout import is_archive
+
     root = Path(study_dir)
+    dest = Path(out) if out is not None else root
+    dest.mkdir(parents=True, exist_ok=True)
+    archive = is_archive(root)
     df, results = compute_study(root, cfg, progress=progress)
     notes: list[str] = []
-    dirs = {c["id"]: c.get("dir", c["id"]) for c in load_manifest(root)["cases"]}
-    for cid, res in results.items():
-        if res.ok:
-            extra = _io_hooks(root / dirs.get(cid, cid), h5=h5, vtk=vtk)
-            res.flags.extend(extra)
-            if extra:
-                i = df.index[df["case"] == cid][0]
-                df.at[i, "flags"] = "; ".join(res.flags)
+    if archive:
+        notes.append("Source is an archive (docs/archive.md): per-case case.h5 and ParaView "
+                     "files are not written from it; the tables and figures are.")
+    else:
+        dirs = {c["id"]: c.get("dir", c["id"]) for c in load_manifest(root)["cases"]}
+        for cid, res in results.items():
+            if res.ok:
+                extra = _io_hooks(root / dirs.get(cid, cid), h5=h5, vtk=vtk)
+                res.flags.extend(extra)
+                if extra:
+                    i = df.index[df["case"] == cid][0]
+                    df.at[i, "flags"] = "; ".join(res.flags)
     summary = replicate_summary(df, cfg)
-    rep = ReportResult(root, df, summary, results, notes=notes)
-    atomic_text(root / "metrics.csv", df.to_csv(index=False))
-    atomic_text(root / "replicates.csv", summary.to_csv(index=False))
-    write_h5_summary(root / "metrics.h5", df, summary, results, cfg)
+    rep = ReportResult(root, df, summary, results, notes=notes, out=dest, archive=archive)
+    atomic_text(dest / "metrics.csv", df.to_csv(index=False))
+    atomic_text(dest / "replicates.csv", summary.to_csv(index=False))
+    write_h5_summary(dest / "metrics.h5", df, summary, results, cfg)
     if figures:
         from slitflow.report.figures import all_figures
-        rep.figures = all_figures(df, results, summary, root / "figures")
+        rep.figures = all_figures(df, results, summary, dest / "figures")
     md = render_markdown(rep, cfg)
-    atomic_text(root / "report.md", md)
-    atomic_text(root / "report.html", markdown_to_html(md, f"slitflow report {root.name}"))
+    atomic_text(dest / "report.md", md)
+    atomic_text(dest / "report.html", markdown_to_html(md, f"slitflow report {root.name}"))
     return rep

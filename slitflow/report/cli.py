@@ -37,7 +37,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         description="Compute the paper's metrics (docs/metrics.md) for every finished case of "
                     "a study and write metrics.csv, replicates.csv, metrics.h5, figures/ and "
                     "report.md/html at the study root.")
-    p.add_argument("study", help="study folder (holds study.json), e.g. runs/demo")
+    p.add_argument("study", help="study folder or archive (holds study.json), e.g. runs/demo")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="write the report files here (default: into the study folder)")
     d = MetricsConfig()
     for flag, (name, hlp) in FLAGS.items():
         p.add_argument(flag, dest=name, type=type(getattr(d, name)), default=None, help=hlp)
@@ -79,13 +81,19 @@ def run(args) -> int:
     load_manifest(root)  # one-line error (exit 2) when this is not a prepared study
     cfg = config_from_args(args)
     rep = build_report(root, cfg, figures=not args.no_figures, h5=not args.no_h5,
-                       vtk=not args.no_vtk)
-    df = rep.metrics
+                       vtk=not args.no_vtk, out=args.out)
+    df, dest = rep.metrics, rep.out
     if args.json:
         print(df.to_json(orient="records", indent=1))
     done = int((df["state"] == "done").sum())
-    print(f"report: {done}/{len(df)} cases done -> {root / 'report.md'}, "
-          f"{root / 'metrics.csv'}")
+    print(f"report: {done}/{len(df)} cases done -> {dest / 'report.md'}, "
+          f"{dest / 'metrics.csv'}")
+    if rep.archive:
+        print("  from an archive: no case.h5 or ParaView files (the dumps are not archived)")
     for _, r in df[df["state"] != "done"].iterrows():
-        print(f"  skipped {r['case']}: {r['state']}")
+        why = f" ({r['flags']})" if isinstance(r["flags"], str) and r["flags"] else ""
+        print(f"  skipped {r['case']}: {r['state']}{why}")
+    for cid, res in rep.results.items():
+        if res.row.get("state") == "done" and res.problems:
+            print(f"  flagged {cid}: {'; '.join(res.problems)}")
     return 0

@@ -12,7 +12,7 @@ from pathlib import Path
 from slitflow import liggghts
 from slitflow.errors import UserError
 from slitflow.runner import case_runner, slurm
-from slitflow.runner.local import StudyLock, plan, run_pool, select_cases
+from slitflow.runner.local import StudyLock, archived_cases, plan, run_pool, select_cases
 from slitflow.runner.progress import Progress, hms
 from slitflow.study.manifest import load_manifest
 
@@ -39,6 +39,8 @@ def add_parser(sub) -> None:
     p.add_argument("--retry-failed", action="store_true", help="run failed cases again")
     p.add_argument("--force", action="store_true",
                    help="run all selected cases again from the start, discarding their output")
+    p.add_argument("--archive", type=Path, default=None, metavar="DIR",
+                   help="skip the cases this archive (slitflow archive) holds as done")
     p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
                    help="wall-time limit per case; a case over it is marked failed")
     out = p.add_mutually_exclusive_group()
@@ -58,6 +60,9 @@ def add_parser(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     if args.backend == "slurm":
+        if args.archive is not None:
+            raise UserError("--archive works with the local backend; with Slurm select the "
+                            "missing cases with --case")
         return slurm.run_args(args)  # takes the study lock itself
     study_dir = args.study_dir
     study = load_manifest(study_dir)
@@ -72,8 +77,9 @@ def run(args: argparse.Namespace) -> int:
     cases = select_cases(study, args.case, args.filter)
     if not cases:
         raise UserError("no case matches the selection")
+    archived = archived_cases(args.archive)
     with StudyLock(study_dir):
-        todo, skipped = plan(study_dir, cases, args.retry_failed, args.force)
+        todo, skipped = plan(study_dir, cases, args.retry_failed, args.force, archived)
         mode = "quiet" if args.quiet else "plain" if args.plain or not sys.stdout.isatty() \
             else "live"
         stop = threading.Event()

@@ -90,10 +90,25 @@ def select_cases(study: dict, ids: list[str] | None, filters: list[str] | None) 
     return cases
 
 
-def plan(study_dir: Path, cases: list[dict], retry_failed: bool, force: bool):
-    """Split ``cases`` into (to run, skipped with the reason)."""
+def archived_cases(archive_dir: Path | None) -> dict[str, str]:
+    """{case id: input hash} of the cases an archive (``slitflow archive``) holds as done."""
+    if archive_dir is None:
+        return {}
+    from slitflow.archive.read import archived_done
+    return archived_done(archive_dir)
+
+
+def plan(study_dir: Path, cases: list[dict], retry_failed: bool, force: bool,
+         archived: dict[str, str] | None = None):
+    """Split ``cases`` into (to run, skipped with the reason). A case in ``archived`` (done in
+    an archive, with the same input hash as here) is skipped as ``archived``, even with
+    ``force``: its results exist; run it here without ``--archive`` to redo it."""
     todo, skipped = [], []
+    archived = archived or {}
     for c in cases:
+        if c["id"] in archived and archived[c["id"]] == (c.get("input_hash") or ""):
+            skipped.append((c, "archived"))
+            continue
         st = read_status(Path(study_dir) / c.get("dir", c["id"]))
         state = st["state"] if st else "pending"
         if force or state in ("pending", "running") or (state == "failed" and retry_failed):

@@ -1,0 +1,61 @@
+"""``slitflow archive runs/NAME --out DIR``: a compact copy of a study's results.
+
+Layout and policies: docs/archive.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+
+from slitflow.metrics.config import MetricsConfig
+
+#: The table settings that can be chosen at archive time (docs/metrics.md).
+FLAGS = {
+    "--intervals": ("n_intervals", "height intervals of the arch table (10)"),
+    "--window-up": ("window_up_D", "slit window upstream of the barrier face [D] (2)"),
+    "--window-down": ("window_down_D", "slit window downstream of the barrier [D] (0.5)"),
+    "--gauge-upstream": ("gauge_upstream_D", "approach gauge upstream of the barrier [D] (10)"),
+}
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    p = subparsers.add_parser(
+        "archive", help="a compact, self-describing copy of a study's results",
+        description="Write (or update) an archive of a study folder: per case one compressed "
+                    "HDF5 file with case.json, status.json, the barrier series, the passed "
+                    "grains, the per-frame arch/mass/approach table and the last frame; "
+                    "`slitflow report DIR` works on it as on the study folder. Unfinished "
+                    "cases are stored with their status only. Layout: docs/archive.md.")
+    p.add_argument("study", type=Path, help="study folder (holds study.json), e.g. runs/demo")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR",
+                   help="archive folder (created, or updated if it is an archive of this study)")
+    p.add_argument("--precision", choices=("single", "double"), default="single",
+                   help="noisy float columns as float32 (default; ~7 digits) or float64")
+    d = MetricsConfig()
+    for flag, (name, hlp) in FLAGS.items():
+        p.add_argument(flag, dest=name, type=type(getattr(d, name)), default=None, help=hlp)
+    p.add_argument("--quiet", "-q", action="store_true", help="print only the summary line")
+    p.set_defaults(func=run)
+    return p
+
+
+def run(args) -> int:
+    from slitflow.archive.write import archive_study
+    from slitflow.errors import UserError
+
+    kw = {name: getattr(args, name) for name, _ in FLAGS.values()
+          if getattr(args, name, None) is not None}
+    cfg = dataclasses.replace(MetricsConfig(), **kw)
+    if cfg.n_intervals < 1:
+        raise UserError("--intervals must be at least 1")
+    s = archive_study(args.study, args.out, cfg, precision=args.precision)
+    if not args.quiet:
+        for cid, action in s.actions.items():
+            size = f"  {s.sizes[cid] / 1024:.1f} KiB" if cid in s.sizes else ""
+            print(f"  {cid}: {action}{size}")
+    n_new = sum(a == "written" or a.startswith("status only") for a in s.actions.values())
+    print(f"archive {args.out}: {len(s.actions)} case(s), {n_new} written, "
+          f"{sum(s.sizes.values()) / 1024:.1f} KiB in case files")
+    return 0

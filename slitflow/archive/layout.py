@@ -1,0 +1,222 @@
+"""Layout of an archive (docs/archive.md) and the encoding of one case as HDF5.
+
+::
+
+    DIR/archive.json        index: format, version, table settings, one entry per case
+    DIR/study.json          the study's case list (merged over every archived run folder)
+    DIR/study.toml          the resolved study file, when the run folder had one
+    DIR/metrics.csv         the run folder's report table, when it had one
+    DIR/cases/<id>.h5       one case: attributes + /series /passed /frames /final
+
+Why the precision rule: a 100 s series every 5 ms of a full-scale case is ~20000 rows x ~20
+columns; stored as float64 its noisy force columns do not compress (gzip of random mantissa
+bits), which alone is ~3 MB. With ``precision="single"`` a float column is stored as float32
+(7 significant digits; far finer than the scatter between DEM replicates) unless it must stay
+exact: time, the masses of the mass balance, integer-valued columns and columns with few
+distinct values (step functions, constant radius) stay float64 and compress to almost nothing.
+The per-frame table (what the arch metric and the mass balance read) is always exact.
+"""
+
+from __future__ import annotations
+
+import json
+import zlib
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+
+from slitflow.metrics.tables import (
+    CaseReadError,
+    CaseTables,
+    FinalFrame,
+    FrameTable,
+    check_case_json,
+)
+
+FORMAT = "slitflow-archive"
+CASE_FORMAT = "slitflow-archive-case"
+VERSION = 1
+INDEX = "archive.json"
+CASES = "cases"
+#: Series columns always stored as float64 (the time axis and the mass balance).
+EXACT = frozenset({"time", "passed_mass"})
+PRECISIONS = ("single", "double")
+
+
+def is_archive(root: str | Path) -> bool:
+    return (Path(root) / INDEX).is_file()
+
+
+def case_file(root: str | Path, case_id: str) -> Path:
+    return Path(root) / CASES / f"{case_id}.h5"
+
+
+def _keep_exact(name: str, v: np.ndarray, table: str = "") -> bool:
+    if table == "series" and name in EXACT:
+        return True
+    f = v[np.isfinite(v)]
+    return f.size == 0 or bool(np.all(f == np.round(f))) or np.unique(f).size <= 64
+
+
+def _shuffled_size(a: np.ndarray) -> int:
+    """Size of ``a`` after byte shuffle + deflate (what HDF5 will store), for choosing a coding."""
+    return len(zlib.compress(a.view(np.uint8).reshape(-1, a.itemsize).T.tobytes(), 6))
+
+
+def _delta(a: np.ndarray) -> np.ndarray:
+    """Differences of the bit patterns (unsigned, wrapping): exact, and small for a slowly
+    varying series (a ramp of times, a force at rest), which deflate then packs tightly."""
+    u = a.view(np.dtype(f"u{a.itemsize}"))
+    return np.diff(u, prepend=u.dtype.type(0))
+
+
+def _undelta(d: np.ndarray, dtype) -> np.ndarray:
+    return np.cumsum(d, dtype=d.dtype).view(dtype)
+
+
+def _put(g: h5py.Group, name: str, data, precision: str, exact: bool = False,
+         table: str = "") -> None:
+    """One compressed dataset (gzip + shuffle); floats per the precision rule, stored as they
+    are or as bit-pattern differences (attribute ``coding = "delta"``), whichever is smaller."""
+    a = np.asarray(data)
+    if a.dtype.kind == "f" and precision == "single" and not exact \
+            and not _keep_exact(name, a.astype(float), table):
+        a = a.astype(np.float32)
+    elif a.dtype.kind == "f":
+        a = a.astype(np.float64)
+    elif a.dtype.kind == "b":
+        a = a.astype(np.uint8)
+    if a.size == 0:
+        g.create_dataset(name, data=a)
+        return
+    a = np.ascontiguousarray(a)
+    coding = None
+    if a.dtype.kind in "fi" and a.ndim == 1 and a.size > 1:
+        d = _delta(a)
+        if _shuffled_size(d) < _shuffled_size(a):
+            a, coding = d, str(a.dtype)
+    ds = g.create_dataset(name, data=a, compression="gzip", compression_opts=9, shuffle=True)
+    if coding:
+        ds.attrs["coding"] = "delta"
+        ds.attrs["dtype"] = coding
+
+
+def _get(ds: h5py.Dataset) -> np.ndarray:
+    """A dataset's values, undoing the delta coding of :func:`_put`."""
+    v = ds[()]
+    if ds.attrs.get("coding") == "delta":
+        v = _undelta(v, np.dtype(ds.attrs["dtype"]))
+    return v
+
+
+def _put_table(h5: h5py.File, name: str, df: pd.DataFrame | None, precision: str) -> None:
+    if df is None:
+        return
+    g = h5.create_group(name)
+    g.attrs["columns"] = json.dumps(list(df.columns))
+    g.attrs["errors"] = json.dumps(df.attrs.get("errors", []))
+    for col in df.columns:
+        _put(g, col, df[col].to_numpy(), precision, table=name)
+
+
+def write_case_file(path: Path, t: CaseTables, *, precision: str, fingerprint: dict,
+                    input_hash: str | None, extra: dict | None = None) -> None:
+    """Write one case to ``path`` (the caller writes to a temp name and renames)."""
+    # libver "latest": compact object headers and chunk indexes (~1 kB less per dataset)
+    with h5py.File(path, "w", libver="latest") as h5:
+        a = h5.attrs
+        a["format"], a["version"] = CASE_FORMAT, VERSION
+        a["case_id"] = str(t.case_json["case"]["id"])
+        a["state"], a["reason"] = t.state, t.reason or ""
+        a["case_json"] = json.dumps(t.case_json)
+        a["status_json"] = json.dumps(t.status) if t.status is not None else ""
+        a["flags"] = json.dumps(t.flags)
+        a["table_config"] = json.dumps(t.config)
+        a["fingerprint"] = json.dumps(fingerprint, sort_keys=True)
+        a["input_hash"] = input_hash or ""
+        a["precision"] = precision
+        a["meta"] = json.dumps(extra or {})
+        _put_table(h5, "series", t.series, precision)
+        _put_table(h5, "passed", t.passed, precision)
+        if t.frames is not None:
+            g = h5.create_group("frames")
+            for k in FrameTable.NAMES:
+                _put(g, k, getattr(t.frames, k), precision, exact=True)
+        if t.final is not None:
+            g = h5.create_group("final")
+            g.attrs["step"], g.attrs["time"] = t.final.step, t.final.time
+            g.attrs["box"] = t.final.box
+            g.attrs["columns"] = json.dumps(list(t.final.columns))
+            for k, v in t.final.columns.items():
+                _put(g, k, v, precision)
+
+
+def read_attrs(path: Path) -> dict:
+    """The case's attributes (state, input_hash, fingerprint, ...) without reading tables."""
+    with h5py.File(path, "r") as h5:
+        if h5.attrs.get("format") != CASE_FORMAT:
+            raise ValueError(f"not a {CASE_FORMAT} file")
+        return {k: (v.decode() if isinstance(v, bytes) else v) for k, v in h5.attrs.items()}
+
+
+def _table(g: h5py.Group) -> pd.DataFrame:
+    cols = json.loads(g.attrs["columns"])
+    data = {}
+    for c in cols:
+        v = _get(g[c])
+        data[c] = v.astype(np.float64) if v.dtype.kind == "f" else v
+    df = pd.DataFrame(data, columns=cols)
+    df.attrs["errors"] = json.loads(g.attrs.get("errors", "[]"))
+    return df
+
+
+def read_case_file(path: Path, label: str) -> CaseTables:
+    """Decode one case; :class:`CaseReadError` (one line, naming ``label``) when the file or
+    its case.json cannot be used. A broken status or series becomes a flag, as in a folder."""
+    try:
+        h5 = h5py.File(path, "r")
+    except FileNotFoundError:
+        raise CaseReadError(f"not in the archive ({label} missing)", "missing") from None
+    except OSError as exc:
+        raise CaseReadError(f"archive {label} unreadable: {exc}") from None
+    with h5:
+        a = h5.attrs
+        if a.get("format") != CASE_FORMAT:
+            raise CaseReadError(f"archive {label}: not a {CASE_FORMAT} file")
+        try:
+            cj = check_case_json(json.loads(a["case_json"]), f"archive {label}: case.json")
+        except (KeyError, ValueError) as exc:
+            raise CaseReadError(f"archive {label}: case.json unreadable ({exc})") from None
+        flags = json.loads(a.get("flags", "[]"))
+        state, reason = str(a.get("state", "pending")), a.get("reason") or None
+        status = None
+        if a.get("status_json"):
+            try:
+                status = json.loads(a["status_json"])
+            except ValueError as exc:
+                flags.append(f"status.json unreadable in the archive ({exc})")
+        t = CaseTables(cj, status, state, reason, flags=flags,
+                       config=json.loads(a.get("table_config", "{}")))
+        for name in ("series", "passed"):
+            if name not in h5:
+                continue
+            try:
+                setattr(t, name, _table(h5[name]))
+            except (KeyError, OSError, ValueError) as exc:
+                t.flags.append(f"{name} unreadable in the archive: {exc}")
+        if state == "done" and t.series is None and not any(
+                f.startswith(("no post/series", "series")) for f in t.flags):
+            t.flags.append("no series in the archive")
+        if "frames" in h5:
+            try:
+                t.frames = FrameTable(**{k: _get(h5["frames"][k]) for k in FrameTable.NAMES})
+            except (KeyError, OSError, TypeError) as exc:
+                t.flags.append(f"archive frame table unreadable: {exc}")
+        if "final" in h5:
+            g = h5["final"]
+            t.final = FinalFrame(int(g.attrs["step"]), float(g.attrs["time"]),
+                                 np.asarray(g.attrs["box"]),
+                                 {c: _get(g[c]) for c in json.loads(g.attrs["columns"])})
+    return t

@@ -1,0 +1,79 @@
+"""The report's and the runner's view of an archive (docs/archive.md).
+
+``slitflow report DIR`` on an archive gets each case's stage-(a) tables from here instead of
+parsing dumps; ``slitflow run --archive DIR`` asks which cases are already done in it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from slitflow.archive.layout import FORMAT, INDEX, case_file, read_attrs, read_case_file
+from slitflow.errors import UserError
+from slitflow.metrics.config import MetricsConfig
+from slitflow.metrics.tables import TABLE_SETTINGS, CaseTables
+
+#: report flag of each table setting (the error message names what to change).
+_FLAG = {"n_intervals": "--intervals", "window_up_D": "--window-up",
+         "window_down_D": "--window-down", "gauge_upstream_D": "--gauge-upstream",
+         "gauge_half_length_D": "(gauge_half_length_D)", "front_band_D": "(front_band_D)"}
+
+
+class ArchiveError(UserError):
+    """An archive folder that cannot be read or does not fit the request."""
+
+
+def read_index(root: str | Path) -> dict:
+    """``archive.json``; :class:`ArchiveError` if it is missing or is not an archive index."""
+    path = Path(root) / INDEX
+    try:
+        idx = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ArchiveError(f"{root}: not a slitflow archive (no {INDEX})") from None
+    except (OSError, ValueError) as exc:
+        raise ArchiveError(f"{path}: unreadable ({exc})") from None
+    if not isinstance(idx, dict) or idx.get("format") != FORMAT or \
+            not isinstance(idx.get("cases"), dict):
+        raise ArchiveError(f"{path}: not a {FORMAT} index")
+    return idx
+
+
+def check_settings(idx: dict, cfg: MetricsConfig, root) -> None:
+    """The per-frame tables were computed with fixed geometric settings; a report asking for
+    other ones cannot be answered from the archive (re-archive from the run folder)."""
+    have = idx.get("table_config", {})
+    for k in TABLE_SETTINGS:
+        if k in have and have[k] != getattr(cfg, k):
+            raise ArchiveError(
+                f"{root}: archived with {k} = {have[k]}, report asks {getattr(cfg, k)} "
+                f"{_FLAG[k]}; archive the run folder again with that setting "
+                f"(slitflow archive ... {_FLAG[k]} {getattr(cfg, k)})")
+
+
+class ArchiveReader:
+    """``load(entry) -> CaseTables`` over an archive, after checking the table settings."""
+
+    def __init__(self, root: str | Path, cfg: MetricsConfig):
+        self.root = Path(root)
+        self.index = read_index(self.root)
+        check_settings(self.index, cfg, self.root)
+
+    def load(self, entry: dict) -> CaseTables:
+        cid = entry["id"]
+        return read_case_file(case_file(self.root, cid), f"cases/{cid}.h5")
+
+
+def archived_done(root: str | Path) -> dict[str, str]:
+    """{case id: input hash} of the cases an archive holds as done (read from each case file,
+    the record of truth; a file that cannot be read counts as not archived)."""
+    idx = read_index(root)
+    out = {}
+    for cid in idx["cases"]:
+        try:
+            a = read_attrs(case_file(root, cid))
+        except (OSError, ValueError):
+            continue
+        if a.get("state") == "done":
+            out[cid] = a.get("input_hash", "")
+    return out

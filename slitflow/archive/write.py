@@ -1,0 +1,209 @@
+"""``slitflow archive runs/NAME --out DIR``: write or update an archive from a study folder.
+
+Incremental: each case file records a fingerprint of its sources (size and mtime of case.json,
+status.json, the series, passed and dump files, the LIGGGHTS log) and of the table settings; a
+case whose fingerprint is unchanged is not rewritten. Merging: cases the archive holds but the
+study folder does not (or holds only unfinished, with the same inputs) are kept, so the results
+of several run folders of one study accumulate in one archive.
+
+Atomic: every file is written to a temp name in its final folder and moved into place with
+:func:`os.replace`; ``archive.json`` is rewritten after each case, so an interrupted archive is a
+consistent, smaller archive.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+
+from slitflow import __version__
+from slitflow.archive.layout import (
+    CASES,
+    FORMAT,
+    INDEX,
+    PRECISIONS,
+    VERSION,
+    case_file,
+    read_attrs,
+    write_case_file,
+)
+from slitflow.archive.read import ArchiveError, read_index
+from slitflow.metrics.config import DEFAULT, MetricsConfig
+from slitflow.metrics.tables import (
+    CaseReadError,
+    CaseTables,
+    read_case_folder,
+    read_case_json,
+    read_state,
+    table_config,
+)
+from slitflow.study.manifest import load_manifest
+
+#: Files of a case folder whose change means the archived copy is stale.
+SOURCES = ("case.json", "status.json", "log.liggghts", "out.txt", "post/series.txt",
+           "post/passed_particles.txt")
+
+
+@dataclass
+class ArchiveSummary:
+    """What :func:`archive_study` did, case by case (``written``/``unchanged``/``kept``/...)."""
+
+    out: Path
+    actions: dict[str, str] = field(default_factory=dict)
+    sizes: dict[str, int] = field(default_factory=dict)
+
+
+def _now() -> str:
+    return datetime.now(UTC).replace(microsecond=0).isoformat()
+
+
+def _atomic(path: Path, write) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _atomic_text(path: Path, text: str) -> None:
+    _atomic(path, lambda p: p.write_text(text))
+
+
+def fingerprint(case_dir: Path, settings: dict, precision: str) -> dict:
+    """Size and mtime of every source file, plus the settings the tables depend on."""
+    files = {}
+    paths = [case_dir / s for s in SOURCES] + sorted((case_dir / "post").glob("particles_*.dump"))
+    for p in paths:
+        try:
+            st = p.stat()
+        except OSError:
+            continue
+        files[p.relative_to(case_dir).as_posix()] = [st.st_size, st.st_mtime_ns]
+    return {"files": files, "settings": settings, "precision": precision, "version": VERSION}
+
+
+def _prepare_out(out: Path, study: dict, settings: dict) -> dict:
+    """The archive's index (a new one for an empty or missing folder); refuses a folder that
+    is something else, another study, or was built with other table settings."""
+    if out.exists() and not out.is_dir():
+        raise ArchiveError(f"{out}: exists and is not a folder")
+    if not (out / INDEX).exists():
+        if out.exists() and any(out.iterdir()):
+            raise ArchiveError(f"{out}: exists, is not empty and is not a slitflow archive "
+                               f"(no {INDEX}); choose another --out")
+        (out / CASES).mkdir(parents=True, exist_ok=True)
+        return {"format": FORMAT, "version": VERSION, "study": study.get("name"),
+                "table_config": settings, "cases": {}}
+    idx = read_index(out)
+    if idx.get("study") != study.get("name"):
+        raise ArchiveError(f"{out}: archive of study {idx.get('study')!r}, not "
+                           f"{study.get('name')!r}")
+    if idx.get("table_config") != settings:
+        raise ArchiveError(f"{out}: archived with table settings {idx.get('table_config')}, "
+                           f"not {settings}; archive into a new --out")
+    (out / CASES).mkdir(exist_ok=True)
+    return idx
+
+
+def _merged_manifest(out: Path, study: dict) -> dict:
+    """The study folder's study.json plus the archived cases it does not list."""
+    merged = dict(study)
+    try:
+        old = json.loads((out / "study.json").read_text())["cases"]
+    except (OSError, ValueError, KeyError, TypeError):
+        old = []
+    ids = {c["id"] for c in study["cases"]}
+    merged["cases"] = list(study["cases"]) + [c for c in old if c.get("id") not in ids]
+    return merged
+
+
+def _decide(case_dir: Path, entry: dict, old: dict | None, fp: dict) -> str:
+    """``write``, ``status`` (status only), ``unchanged``, ``keep`` or ``skip:<reason>``."""
+    try:
+        read_case_json(case_dir)
+    except CaseReadError as exc:
+        return "keep" if old else f"skip:{exc}"
+    state = read_state(case_dir)[0]
+    same_inputs = old is not None and old.get("input_hash") == (entry.get("input_hash") or "")
+    if old is not None and json.loads(old.get("fingerprint", "{}")) == fp:
+        return "unchanged"
+    if state == "done":
+        return "write"
+    if old is not None and old.get("state") == "done" and same_inputs:
+        return "keep"
+    return "status"
+
+
+def _status_only(case_dir: Path, settings: dict) -> CaseTables:
+    state, reason, status, flag = read_state(case_dir)
+    return CaseTables(read_case_json(case_dir), status, state, reason,
+                      flags=[flag] if flag else [], config=settings)
+
+
+def archive_study(study_dir: str | Path, out: str | Path, cfg: MetricsConfig = DEFAULT, *,
+                  precision: str = "single", progress=None) -> ArchiveSummary:
+    """Archive (or update the archive of) every case of ``study_dir`` into ``out``."""
+    if precision not in PRECISIONS:
+        raise ArchiveError(f"--precision {precision}: use one of {', '.join(PRECISIONS)}")
+    study_dir, out = Path(study_dir), Path(out)
+    study = load_manifest(study_dir)
+    if out.resolve() == study_dir.resolve():
+        raise ArchiveError(f"{out}: the archive must be another folder than the study")
+    settings = table_config(cfg)
+    idx = _prepare_out(out, study, settings)
+    summary = ArchiveSummary(out)
+    _atomic_text(out / "study.json", json.dumps(_merged_manifest(out, study), indent=2) + "\n")
+    for name in ("study.toml", "metrics.csv"):
+        if (study_dir / name).is_file():
+            _atomic(out / name, lambda p, n=name: shutil.copyfile(study_dir / n, p))
+    for entry in study["cases"]:
+        cid = entry["id"]
+        if progress:
+            progress(cid)
+        case_dir = study_dir / entry.get("dir", cid)
+        target = case_file(out, cid)
+        try:
+            old = read_attrs(target) if target.exists() else None
+        except (OSError, ValueError):
+            old = None  # a broken archived copy is replaced
+        fp = fingerprint(case_dir, settings, precision)
+        action = _decide(case_dir, entry, old, fp)
+        if action in ("write", "status"):
+            try:
+                tables = (read_case_folder(case_dir, cfg) if action == "write"
+                          else _status_only(case_dir, settings))
+            except CaseReadError as exc:
+                summary.actions[cid] = f"skipped: {exc}"
+                continue
+            kw = dict(precision=precision, fingerprint=fp, input_hash=entry.get("input_hash"),
+                      extra={"source": str(study_dir.resolve()), "archived": _now()})
+            _atomic(target, lambda p, t=tables, kw=kw: write_case_file(p, t, **kw))
+            idx["cases"][cid] = {"file": f"{CASES}/{cid}.h5", "state": tables.state,
+                                 "reason": tables.reason,
+                                 "input_hash": entry.get("input_hash") or "",
+                                 "tables": action == "write", "archived": _now()}
+            summary.actions[cid] = "written" if action == "write" else \
+                f"status only ({tables.state})"
+        elif action.startswith("skip:"):
+            summary.actions[cid] = f"skipped: {action[5:]}"
+            continue
+        else:
+            summary.actions[cid] = {"unchanged": "unchanged",
+                                    "keep": "kept (archived copy is done)"}[action]
+        if target.exists():
+            summary.sizes[cid] = target.stat().st_size
+            idx["cases"].setdefault(cid, {"file": f"{CASES}/{cid}.h5"})["bytes"] = \
+                summary.sizes[cid]
+        idx.update(updated=_now(), slitflow_version=__version__)
+        _atomic_text(out / INDEX, json.dumps(idx, indent=2) + "\n")
+    idx.update(updated=_now(), slitflow_version=__version__)
+    _atomic_text(out / INDEX, json.dumps(idx, indent=2) + "\n")
+    return summary
