@@ -161,6 +161,8 @@ class _ParticleSink:
     def add_columns(self, cols: dict[str, np.ndarray], n: int, where: str) -> int:
         """Queue one frame's columns; returns its offset (row index)."""
         names = list(cols)
+        if n == 0:  # an empty frame (a VTK file of 0 points carries no arrays at all)
+            return self.rows + self.pending
         if self.plan is None:
             self._setup(names, {k: v.dtype for k, v in cols.items()})
         elif set(names) != set(self.names or []):
