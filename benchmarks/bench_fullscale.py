@@ -5,10 +5,13 @@ seconds, and S/r 3, which jams) are run once with restart files every ``--restar
 seconds. From them four windows of ``--window`` simulated seconds represent the phases of a
 case:
 
-* ``flow``: from the release (t = 0), the block accelerating down the channel;
+* ``flow``: from the restart nearest half-way to t0, the mass running down the channel;
 * ``impact``: from the first restart at or after the first barrier contact t0;
 * ``draining``: S/r 6 from ``--drain-at`` s after t0, grains streaming through the slit;
 * ``rest``: S/r 3 from its last restart, the deposit at rest behind the barrier.
+
+``f20_pair`` runs two copies of each window at once (one per core) and reports half the wall
+time: the cost per case of ``--jobs 2``, to set against ``f20_np2`` (one case on two ranks).
 
 Every setting runs every window from the same restart file (LIGGGHTS re-reads the state; the
 deck of the setting supplies timestep, contact table, neighbour and output settings), the
@@ -57,8 +60,11 @@ SETTINGS: dict[str, tuple[str, list[tuple[str, str]], int]] = {
                  1),
     "f20_series20ms": ("timestep_factor = 20\n[output]\nseries_interval = 0.02\n", [], 1),
     "f20_np2": ("timestep_factor = 20\n", [], 2),
+    # two single-rank copies of the window at once, one per core: the throughput of --jobs 2
+    "f20_pair": ("timestep_factor = 20\n", [], -2),
 }
-DEFAULT_ONLY = "old,f50,f35,f20,f10,f20_skin0.1,f20_skin0.4,f20_sort,f20_series20ms,f20_np2"
+DEFAULT_ONLY = ("old,f50,f35,f20,f10,f20_skin0.1,f20_skin0.4,f20_sort,f20_series20ms,f20_np2,"
+                "f20_pair")
 _LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms",
                    re.M)
 _PART = re.compile(r"^(Pair|Neigh|Comm|Outpt|Other)\s+time \(%\) = ([0-9.eE+-]+)", re.M)
@@ -137,7 +143,22 @@ def window_deck(case: Path, fresh: bool, start_step: int, window: float,
     return "in.window"
 
 
+def run_pair(case: Path, restart: Path | None) -> dict:
+    """The window twice at once in two copies of the case folder (``--jobs 2`` on 2 cores);
+    the wall time is the slower copy's, the breakdown the first copy's."""
+    twin = case.parent / (case.name + "_twin")
+    if twin.exists():
+        shutil.rmtree(twin)
+    shutil.copytree(case, twin, ignore=shutil.ignore_patterns("post", "restart", "log.*"))
+    with ThreadPoolExecutor(2) as pool:
+        a, b = pool.map(lambda c: run_window(c, restart, 1), (case, twin))
+    a["wall_s"] = max(a["wall_s"], b["wall_s"])
+    return a
+
+
 def run_window(case: Path, restart: Path | None, np: int) -> dict:
+    if np < 0:
+        return run_pair(case, restart)
     for d in ("post", "restart"):
         shutil.rmtree(case / d, ignore_errors=True)
         (case / d).mkdir()
@@ -186,9 +207,10 @@ def main(argv=None) -> int:
     refs = reference_runs(args.out, args)
     t0 = first_contact(refs["sr6"])
     impact, impact_step = restart_at(refs["sr6"], t0)
+    flow, flow_step = restart_at(refs["sr6"], 0.5 * t0)
     drain, drain_step = restart_at(refs["sr6"], t0 + args.drain_at)
     rest, rest_step = restart_at(refs["sr3"], args.ref_end)
-    phases = {"flow": (None, 0, refs["sr6"]), "impact": (impact, impact_step, refs["sr6"]),
+    phases = {"flow": (flow, flow_step, refs["sr6"]), "impact": (impact, impact_step, refs["sr6"]),
               "draining": (drain, drain_step, refs["sr6"]), "rest": (rest, rest_step,
                                                                      refs["sr3"])}
     cases = {(n, ref): prepare(args.out, f"{n}_{ref}", sr, SETTINGS[n][0], args.ref_end,
@@ -207,6 +229,8 @@ def main(argv=None) -> int:
                 r = run_window(case, restart, SETTINGS[n][2])
                 r.update(setting=n, phase=phase, repeat=rep, t_start=step * ref_dt,
                          wall_per_sim_s=r["wall_s"] / args.window, np=SETTINGS[n][2])
+                if SETTINGS[n][2] < 0:  # two cases per wall time: cost per case halves
+                    r["wall_per_sim_s"] /= 2.0
                 rows.append(r)
                 print(f"{phase:9s} {n:16s} {r['wall_per_sim_s']:7.2f} s/s "
                       f"{r['particle_steps_per_s'] / 1e6:6.2f} M particle-steps/s", flush=True)
