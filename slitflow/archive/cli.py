@@ -31,8 +31,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("study", type=Path, help="study folder (holds study.json), e.g. runs/demo")
     p.add_argument("--out", type=Path, required=True, metavar="DIR",
                    help="archive folder (created, or updated if it is an archive of this study)")
-    p.add_argument("--precision", choices=("single", "double"), default="single",
-                   help="noisy float columns as float32 (default; ~7 digits) or float64")
+    p.add_argument("--precision", choices=("compact", "single", "double"), default="compact",
+                   help="noisy float columns as float32 rounded to 20 mantissa bits (compact, "
+                        "default: relative error < 6e-7, < 1 MB per full-scale case), float32 "
+                        "or float64")
     d = MetricsConfig()
     for flag, (name, hlp) in FLAGS.items():
         p.add_argument(flag, dest=name, type=type(getattr(d, name)), default=None, help=hlp)

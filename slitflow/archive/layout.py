@@ -8,13 +8,17 @@
     DIR/metrics.csv         the run folder's report table, when it had one
     DIR/cases/<id>.h5       one case: attributes + /series /passed /frames /final
 
-Why the precision rule: a 100 s series every 5 ms of a full-scale case is ~20000 rows x ~20
-columns; stored as float64 its noisy force columns do not compress (gzip of random mantissa
-bits), which alone is ~3 MB. With ``precision="single"`` a float column is stored as float32
-(7 significant digits; far finer than the scatter between DEM replicates) unless it must stay
-exact: time, the masses of the mass balance, integer-valued columns and columns with few
-distinct values (step functions, constant radius) stay float64 and compress to almost nothing.
-The per-frame table (what the arch metric and the mass balance read) is always exact.
+Why the precision rule: a 100 s series every 5 ms of a full-scale case is ~20000 rows x ~22
+columns; stored as float64 its noisy force columns barely compress (deflate cannot predict
+random mantissa bits): 2.3 MB for a synthetic full-scale case (tests/test_metrics_tables.py).
+A float column that must stay exact is always stored as float64: the series' time and passed
+mass, integer-valued columns and columns with few distinct values (step functions, a constant
+radius), and the whole per-frame table (what the arch metric and the mass balance read). Every
+other float column is stored per ``precision``: ``"double"`` float64; ``"single"`` float32
+(relative error <= 6e-8); ``"compact"`` (default) float32 rounded to 20 mantissa bits (relative
+error <= 6e-7, far below the scatter between DEM replicates), which brings that case to 0.95 MB.
+Each dataset is stored as it is or as differences of its bit patterns, whichever deflates better
+(attribute ``coding``), which makes a time axis or a force at rest almost free.
 """
 
 from __future__ import annotations
@@ -42,7 +46,9 @@ INDEX = "archive.json"
 CASES = "cases"
 #: Series columns always stored as float64 (the time axis and the mass balance).
 EXACT = frozenset({"time", "passed_mass"})
-PRECISIONS = ("single", "double")
+PRECISIONS = ("compact", "single", "double")
+#: Mantissa bits kept by ``precision="compact"`` (of float32's 23): relative error <= 4.8e-7.
+COMPACT_BITS = 20
 
 
 def is_archive(root: str | Path) -> bool:
@@ -58,6 +64,17 @@ def _keep_exact(name: str, v: np.ndarray, table: str = "") -> bool:
         return True
     f = v[np.isfinite(v)]
     return f.size == 0 or bool(np.all(f == np.round(f))) or np.unique(f).size <= 64
+
+
+def _round_bits(a: np.ndarray, keep: int) -> np.ndarray:
+    """float32 rounded to nearest with ``keep`` of its 23 mantissa bits (relative error at most
+    2**-(keep + 1)); the zeroed low bits cost nothing after shuffle + deflate."""
+    drop = 23 - keep
+    u = a.view(np.uint32).copy()
+    ok = np.isfinite(a)
+    half, mask = np.uint32(1 << (drop - 1)), np.uint32(~((1 << drop) - 1) & 0xFFFFFFFF)
+    u[ok] = (u[ok] + half) & mask
+    return u.view(np.float32)
 
 
 def _shuffled_size(a: np.ndarray) -> int:
@@ -81,9 +98,11 @@ def _put(g: h5py.Group, name: str, data, precision: str, exact: bool = False,
     """One compressed dataset (gzip + shuffle); floats per the precision rule, stored as they
     are or as bit-pattern differences (attribute ``coding = "delta"``), whichever is smaller."""
     a = np.asarray(data)
-    if a.dtype.kind == "f" and precision == "single" and not exact \
+    if a.dtype.kind == "f" and precision != "double" and not exact \
             and not _keep_exact(name, a.astype(float), table):
         a = a.astype(np.float32)
+        if precision == "compact":
+            a = _round_bits(a, COMPACT_BITS)
     elif a.dtype.kind == "f":
         a = a.astype(np.float64)
     elif a.dtype.kind == "b":

@@ -149,7 +149,7 @@ def _status_only(case_dir: Path, settings: dict) -> CaseTables:
 
 
 def archive_study(study_dir: str | Path, out: str | Path, cfg: MetricsConfig = DEFAULT, *,
-                  precision: str = "single", progress=None) -> ArchiveSummary:
+                  precision: str = "compact", progress=None) -> ArchiveSummary:
     """Archive (or update the archive of) every case of ``study_dir`` into ``out``."""
     if precision not in PRECISIONS:
         raise ArchiveError(f"--precision {precision}: use one of {', '.join(PRECISIONS)}")
