@@ -10,8 +10,8 @@ case:
 * ``draining``: S/r 6 from ``--drain-at`` s after t0, grains streaming through the slit;
 * ``rest``: S/r 3 from its last restart, the deposit at rest behind the barrier.
 
-``f20_pair`` runs two copies of each window at once (one per core) and reports half the wall
-time: the cost per case of ``--jobs 2``, to set against ``f20_np2`` (one case on two ranks).
+``f35_pair`` runs two copies of each window at once (one per core) and reports half the wall
+time: the cost per case of ``--jobs 2``, to set against ``f35_np2`` (one case on two ranks).
 
 Every setting runs every window from the same restart file (LIGGGHTS re-reads the state; the
 deck of the setting supplies timestep, contact table, neighbour and output settings), the
@@ -52,19 +52,18 @@ SETTINGS: dict[str, tuple[str, list[tuple[str, str]], int]] = {
     "f50": ("timestep_factor = 50\n", [], 1),
     "f35": ("timestep_factor = 35\n", [], 1),
     "f20": ("timestep_factor = 20\n", [], 1),
-    "f10": ("timestep_factor = 10\n", [], 1),
-    "f20_skin0.1": ("timestep_factor = 20\nneighbor_skin = 0.1\n", [], 1),
-    "f20_skin0.4": ("timestep_factor = 20\nneighbor_skin = 0.4\n", [], 1),
-    "f20_sort": ("timestep_factor = 20\n",
+    "f35_skin0.1": ("timestep_factor = 35\nneighbor_skin = 0.1\n", [], 1),
+    "f35_skin0.4": ("timestep_factor = 35\nneighbor_skin = 0.4\n", [], 1),
+    "f35_sort": ("timestep_factor = 35\n",
                  [(r"atom_modify\s+map array sort 0 0", "atom_modify   map array sort 1000 0")],
                  1),
-    "f20_series20ms": ("timestep_factor = 20\n[output]\nseries_interval = 0.02\n", [], 1),
-    "f20_np2": ("timestep_factor = 20\n", [], 2),
+    "f35_series20ms": ("timestep_factor = 35\n[output]\nseries_interval = 0.02\n", [], 1),
+    "f35_np2": ("timestep_factor = 35\n", [], 2),
     # two single-rank copies of the window at once, one per core: the throughput of --jobs 2
-    "f20_pair": ("timestep_factor = 20\n", [], -2),
+    "f35_pair": ("timestep_factor = 35\n", [], -2),
 }
-DEFAULT_ONLY = ("old,f50,f35,f20,f10,f20_skin0.1,f20_skin0.4,f20_sort,f20_series20ms,f20_np2,"
-                "f20_pair")
+DEFAULT_ONLY = ("old,f50,f35,f20,f35_skin0.1,f35_skin0.4,f35_sort,f35_series20ms,f35_np2,"
+                "f35_pair")
 _LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms",
                    re.M)
 _PART = re.compile(r"^(Pair|Neigh|Comm|Outpt|Other)\s+time \(%\) = ([0-9.eE+-]+)", re.M)
@@ -194,7 +193,7 @@ def main(argv=None) -> int:
     p.add_argument("--window", type=float, default=0.25, help="simulated seconds per window")
     p.add_argument("--repeat", type=int, default=1)
     p.add_argument("--only", default=DEFAULT_ONLY, help="comma-separated settings")
-    p.add_argument("--ref-end", type=float, default=7.0)
+    p.add_argument("--ref-end", type=float, default=5.0)
     p.add_argument("--restart-every", type=float, default=0.5)
     p.add_argument("--drain-at", type=float, default=1.5)
     p.add_argument("--project", type=Path, help="metrics.csv to project the cost of")

@@ -1,6 +1,10 @@
 """The halt criterion on real LIGGGHTS runs: it stops a deposit at rest soon after it comes to
 rest and never while grains are still passing the slit.
 
+The criterion (templates/partials/halt.j2): in consecutive windows of ``run.halt_time``, the run
+stops at the end of a window in which at least half the checks found the retained kinetic
+energy below ``run.halt_ke`` and no grain crossed the gauge.
+
 The study is the smoke geometry with a wide slit (S/r 8, most of the mass drains) and the closed
 reference, run long enough for both to come to rest; grains past the sink plane are deleted, and
 the halt watches the kinetic energy of the grains upstream of the gauge (``ke_ret``), as in
@@ -23,7 +27,7 @@ name = "halt"
 [sweep]
 slit_over_r = [8.0]
 [run]
-end_time = 6.0
+end_time = 10.0
 halt_time = 0.2
 check_interval = 0.05
 delete_distance = 0.3
@@ -50,13 +54,17 @@ def test_halt_fires_soon_after_the_retained_mass_is_at_rest(halted_study, case):
     t, ke_ret, passed = (s[c].to_numpy(float) for c in ("time", "ke_ret", "passed_mass"))
     t_halt = t[-1]
     assert t_halt < run["end_time"] - run["check_interval"]
-    # at rest: the retained energy stayed below the threshold for the whole halt window ...
+    # at rest: over the last halt window the retained energy was below the threshold in the
+    # median, and no grain crossed the gauge ...
     window = t > t_halt - run["halt_time"] + 1e-9
-    assert np.all(ke_ret[window] < run["halt_ke"])
-    # ... and the run stopped within one check interval of that window being complete
-    moving = np.nonzero(ke_ret >= run["halt_ke"])[0]
+    assert np.median(ke_ret[window]) < run["halt_ke"]
+    assert passed[window].max() == passed[window].min()
+    # ... and the run stopped within two windows of the median coming below the threshold
+    rows = max(1, int(round(run["halt_time"] / (t[1] - t[0]))))
+    med = s["ke_ret"].rolling(rows, min_periods=rows).median().to_numpy()
+    moving = np.nonzero(med >= run["halt_ke"])[0]
     came_to_rest = t[moving[-1]] if len(moving) else 0.0
-    assert t_halt - came_to_rest <= run["halt_time"] + 2.0 * run["check_interval"] + 1e-9
+    assert t_halt - came_to_rest <= 2.0 * run["halt_time"] + 2.0 * run["check_interval"] + 1e-9
 
 
 @pytest.mark.liggghts

@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import fcntl
 import os
+import sys
 import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from slitflow.errors import UserError
+from slitflow.folders import rerun_refusal
 from slitflow.runner.case_runner import run_case
 from slitflow.runner.status import read_status
 
@@ -102,14 +104,22 @@ def plan(study_dir: Path, cases: list[dict], retry_failed: bool, force: bool,
          archived: dict[str, str] | None = None):
     """Split ``cases`` into (to run, skipped with the reason). A case in ``archived`` (done in
     an archive, with the same input hash as here) is skipped as ``archived``, even with
-    ``force``: its results exist; run it here without ``--archive`` to redo it."""
+    ``force``: its results exist; run it here without ``--archive`` to redo it. A case whose
+    status is unreadable while its folder holds output is refused (skipped as ``unknown``)
+    unless ``force``: it may be finished, and running it would overwrite that output."""
     todo, skipped = [], []
     archived = archived or {}
     for c in cases:
         if c["id"] in archived and archived[c["id"]] == (c.get("input_hash") or ""):
             skipped.append((c, "archived"))
             continue
-        st = read_status(Path(study_dir) / c.get("dir", c["id"]))
+        case_dir = Path(study_dir) / c.get("dir", c["id"])
+        why = rerun_refusal(case_dir, force)
+        if why:
+            print(f"refused: {why}", file=sys.stderr)
+            skipped.append((c, "unknown"))
+            continue
+        st = read_status(case_dir)
         state = st["state"] if st else "pending"
         if force or state in ("pending", "running") or (state == "failed" and retry_failed):
             todo.append(c)

@@ -160,8 +160,10 @@ FIELDS: tuple[Field, ...] = (
       lo=0.0, lo_open=True),
     F("run.timestep", "float", None, "s", "Integration timestep; absent = derived from the "
       "damped contact time.", lo=0.0, lo_open=True, optional=True),
-    F("run.timestep_factor", "float", 50.0, "-", "Steps per shortest contact duration when the "
-      "timestep is derived (dt = t_c,min / factor).", lo=10.0, hi=10000.0),
+    F("run.timestep_factor", "float", 35.0, "-", "Steps per shortest contact duration when the "
+      "timestep is derived (dt = t_c,min / factor). 35 is the coarsest whose Table-1 metrics "
+      "stay inside the seed-to-seed spread at 50 and 100 (docs/performance.md); 20 does not.",
+      lo=10.0, hi=10000.0),
     F("run.restitution_correction", "bool", True, "-", "Solve the linear law's damping so that "
       "the restitution of the contact as integrated at the chosen timestep equals the input "
       "(the closed form holds only as dt -> 0; the gap is 3 % at t_c/50, 8 % at t_c/20)."),
