@@ -130,10 +130,6 @@ def window_deck(case: Path, fresh: bool, start_step: int, window: float,
                   deck, flags=re.M)
     deck = re.sub(r"^variable halt_steps\s+equal \S+", "variable halt_steps   equal 0", deck,
                   flags=re.M)
-    if not fresh:  # the restart file's step is the reference's, at its own timestep
-        deck = deck.replace("read_restart ${restart_file}",
-                            "read_restart ${restart_file}\nreset_timestep "
-                            f"{start_step}")
     for pattern, repl in subs:
         deck, n = re.subn(pattern, repl, deck, flags=re.M)
         if n == 0:
@@ -168,7 +164,7 @@ def run_window(case: Path, restart: Path | None, np: int) -> dict:
         variables["py"] = np
     cmd = liggghts.command("in.window", "log.window", variables, np=np)
     t = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=case, capture_output=True, text=True,
+    proc = subprocess.run(cmd, cwd=case, capture_output=True, text=True, errors="replace",
                           stdin=subprocess.DEVNULL)
     wall = time.perf_counter() - t
     if proc.returncode != 0:
@@ -222,8 +218,9 @@ def main(argv=None) -> int:
             ref_dt = json.loads((ref / "case.json").read_text())["derived"]["timestep"]
             for n in names:
                 case = cases[(n, key)]
-                dt = json.loads((case / "case.json").read_text())["derived"]["timestep"]
-                start = int(round(step * ref_dt / dt))
+                # LIGGGHTS keeps the restart file's step count (reset_timestep is refused
+                # after read_restart), so the window counts its steps from there
+                start = step
                 window_deck(case, restart is None, start, args.window, SETTINGS[n][1])
                 r = run_window(case, restart, SETTINGS[n][2])
                 r.update(setting=n, phase=phase, repeat=rep, t_start=step * ref_dt,
