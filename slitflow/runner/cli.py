@@ -117,4 +117,7 @@ def run(args: argparse.Namespace) -> int:
     if signalled or n["pending"]:
         print("interrupted: run the same command again to resume", file=sys.stderr)
         return 130
-    return 1 if n["failed"] else 0
+    if n["failed"]:
+        return 1
+    # a case refused because its status is unreadable while its output exists (see plan)
+    return 2 if any(state == "unknown" for _, state in skipped) else 0
