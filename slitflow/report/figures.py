@@ -96,15 +96,25 @@ def fig_pct_nr(df: pd.DataFrame, out: Path) -> list[Path]:
 
 
 def fig_force_moment(df: pd.DataFrame, out: Path) -> list[Path]:
-    """Fig. 5: F_max^N (raw and moving average) and M_max^x vs S/r, per slope."""
+    """Fig. 5: F_max^N (o: sampled every series interval; x: averaged over every step of each
+    interval, when the series has it) and the peak overturning moment vs S/r, per slope.
+
+    (B) is the moment of the barrier load about its base line (``M_max_over``), not the moment
+    about the flow axis (``M_max_x``), which a symmetric barrier keeps near zero: the paper's
+    "x torque" grows with the slope as F_max does, which only the overturning moment can
+    (``docs/reproduction.md``).
+    """
     d = _done(df)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.5, 3.6))
     _vs_sr(a1, d, "F_max_N", r"$F^N_{max}$ [N]")
-    for _slope, g in _by_slope(d):
-        a1.plot(g["slit_over_r"], g["F_max_N_ma"], "x--", color="gray", alpha=0.7)
-    a1.set_title("(A) peak normal force (x: moving average)")
-    _vs_sr(a2, d, "M_max_x", r"$M^x_{max}$ [N m]")
-    a2.set_title("(B) peak x torque")
+    if "F_max_N_avg" in d and d["F_max_N_avg"].notna().any():
+        for _slope, g in _by_slope(d):
+            a1.plot(g["slit_over_r"], g["F_max_N_avg"], "x--", color="gray", alpha=0.7)
+        a1.set_title("(A) peak normal force (x: interval-averaged)")
+    else:
+        a1.set_title("(A) peak normal force")
+    _vs_sr(a2, d, "M_max_over", r"$M_{max}$ about the base line [N m]")
+    a2.set_title("(B) peak overturning moment")
     return _save(fig, out, "fig5_force_moment_vs_Sr")
 
 
