@@ -83,7 +83,8 @@ def test_sigkill_resumes_from_restart_with_continuous_outputs(long_smoke_copy, t
     wait_for(lambda: not alive(lig), 10)
     assert status(case)["state"] == "running"  # stale: nobody could record anything
     killed_at = book_steps(case)[-1]
-    assert killed_at < 52527
+    steps = json.loads((case / "case.json").read_text())["derived"]["steps"]
+    assert killed_at < steps["end"]
     res = slitflow_cli("run", str(long_smoke_copy), "--case", CASE, "--quiet", timeout=300)
     assert res.returncode == 0, res.stdout + res.stderr
     st = status(case)
@@ -94,7 +95,8 @@ def test_sigkill_resumes_from_restart_with_continuous_outputs(long_smoke_copy, t
     got, want = outputs(case), outputs(ref_study / CASE)
     assert got["headers"] == 1
     assert got["steps"] == want["steps"]  # every row once: no gap, no duplicate at the restart
-    assert all(b - a == 88 for a, b in zip(got["steps"], got["steps"][1:], strict=False))
+    assert all(b - a == steps["series"]
+               for a, b in zip(got["steps"], got["steps"][1:], strict=False))
     assert got["frames"] == want["frames"]
     assert got["natoms"] == want["natoms"]
     assert len(got["passed_ids"]) == len(set(got["passed_ids"])) == got["passed_count"]

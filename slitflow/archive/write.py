@@ -14,9 +14,7 @@ consistent, smaller archive.
 from __future__ import annotations
 
 import json
-import os
 import shutil
-import tempfile
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -33,6 +31,7 @@ from slitflow.archive.layout import (
     write_case_file,
 )
 from slitflow.archive.read import ArchiveError, read_index
+from slitflow.atomic import atomic_write
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.tables import (
     CaseReadError,
@@ -63,14 +62,7 @@ def _now() -> str:
 
 
 def _atomic(path: Path, write) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    atomic_write(path, write)
 
 
 def _atomic_text(path: Path, text: str) -> None:

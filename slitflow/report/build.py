@@ -10,9 +10,7 @@ from __future__ import annotations
 import html
 import json
 import math
-import os
 import re
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,6 +18,7 @@ import h5py
 import numpy as np
 import pandas as pd
 
+from slitflow.atomic import atomic_write
 from slitflow.metrics.case import CaseResult
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.study import compute_study, replicate_summary
@@ -49,14 +48,7 @@ class ReportResult:
 
 
 def _atomic(path: Path, write) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    atomic_write(path, lambda p: write(str(p)))
 
 
 def atomic_text(path: Path, text: str) -> None:
@@ -79,7 +71,8 @@ def write_h5_summary(path: Path, df: pd.DataFrame, summary: pd.DataFrame,
             if num:
                 g.create_dataset(col, data=pd.to_numeric(v, errors="coerce").to_numpy(float))
             else:
-                g.create_dataset(col, data=np.array([str(x) for x in v], dtype="S"))
+                # UTF-8 strings: a flag may quote a damaged file's bytes
+                g.create_dataset(col, data=[str(x) for x in v], dtype=h5py.string_dtype())
 
     def w(tmp):
         with h5py.File(tmp, "w") as h5:

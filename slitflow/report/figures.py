@@ -7,8 +7,6 @@ case, one colour per slope (or S/r), so a reader can put ours next to the paper'
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -18,6 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from slitflow.atomic import atomic_write  # noqa: E402
 from slitflow.metrics.case import CaseResult  # noqa: E402
 
 FORMATS = ("png", "svg")
@@ -29,14 +28,8 @@ def _save(fig, out: Path, name: str) -> list[Path]:
     paths = []
     for ext in FORMATS:
         p = out / f"{name}.{ext}"
-        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=f".{ext}", dir=out)
-        os.close(fd)
-        try:
-            fig.savefig(tmp, dpi=120, bbox_inches="tight", format=ext)
-            os.replace(tmp, p)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+        atomic_write(p, lambda tmp, ext=ext: fig.savefig(tmp, dpi=120, bbox_inches="tight",
+                                                         format=ext), suffix=f".{ext}")
         paths.append(p)
     plt.close(fig)
     return paths

@@ -1,0 +1,41 @@
+"""Writing a file so that readers see either the old content or the new, never a part.
+
+The content goes to a temporary file in the target's folder (same file system), which then
+replaces the target with ``os.replace`` (atomic on POSIX). ``tempfile.mkstemp`` creates the
+temporary file readable by its owner only; the result gets the mode a plain ``open`` would
+have given it (0666 less the umask), so archives and reports stay readable by others.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def atomic_write(path: str | os.PathLike, write: Callable[[Path], object],
+                 suffix: str = ".tmp") -> None:
+    """Call ``write(tmp_path)`` to fill a temporary file, then move it onto ``path``; on any
+    error the temporary file is removed and ``path`` is left as it was."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """:func:`atomic_write` of ``text`` (UTF-8)."""
+    atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
