@@ -3,9 +3,9 @@
 A case is modelled as its phases in sequence: ``flow`` from release to the first contact t0,
 ``impact`` for the first second after it, then ``rest`` (a closed or jammed case: a deposit
 behind the barrier) or ``draining`` (grains still passing) until the case ends at ``t_end``.
-Each phase costs its measured wall seconds per simulated second (``bench_fullscale.py``);
-cases run ``jobs`` at a time on as many cores, so the study's wall time is the sum over cases
-divided by ``jobs``, rounded up to whole batches by the longest-first packing below.
+Each phase costs its measured wall seconds per simulated second (``bench_fullscale.py``, one
+window at a time), times the slowdown of running beside a second case that the paired windows
+measured; cases run ``jobs`` at a time, packed longest first.
 """
 
 from __future__ import annotations
@@ -37,6 +37,14 @@ def pack(seconds: list[float], jobs: int) -> float:
     return max(lanes)
 
 
+def paired_slowdown(phases: pd.DataFrame, base: str = "f35") -> dict[str, float]:
+    """Per phase, how much slower a case runs beside a second one than alone (``<base>_pair``
+    reports half its wall time per case, so the slowdown is twice that over ``<base>``)."""
+    rate = {(r.setting, r.phase): r.wall_per_sim_s for r in phases.itertuples()}
+    return {ph: 2.0 * rate[(f"{base}_pair", ph)] / rate[(base, ph)]
+            for (s, ph) in rate if s == base and (f"{base}_pair", ph) in rate}
+
+
 def project(phases: pd.DataFrame, metrics: pd.DataFrame, jobs: int = 2,
             old_end_time: float | None = None) -> str:
     """A text table: per setting the projected wall hours of the study in ``metrics``.
@@ -47,8 +55,12 @@ def project(phases: pd.DataFrame, metrics: pd.DataFrame, jobs: int = 2,
     fires while passed grains move at the end wall).
     """
     lines = ["setting  cases  projected wall hours (2 cases at a time on 2 cores)"]
+    slow = paired_slowdown(phases)
     for setting, grp in phases.groupby("setting"):
+        if setting.endswith(("_pair", "_np2")):
+            continue
         rates = dict(zip(grp["phase"], grp["wall_per_sim_s"], strict=True))
+        rates = {k: v * slow.get(k, 1.0) for k, v in rates.items()}
         if not {"flow", "impact", "rest", "draining"} <= set(rates):
             continue
         secs = []
@@ -60,3 +72,45 @@ def project(phases: pd.DataFrame, metrics: pd.DataFrame, jobs: int = 2,
             secs.append(case_seconds(rates, float(r.t0), t_end, not settled))
         lines.append(f"{setting:16s} {len(secs):5d}  {pack(secs, jobs) / 3600.0:8.2f}")
     return "\n".join(lines)
+
+
+def measured(metrics: pd.DataFrame, study_dir, jobs: int = 2) -> tuple[float, int]:
+    """Makespan [s] of the cases of ``metrics`` that ran, from their ``status.json`` wall
+    times in ``study_dir`` (a run folder or an archive), and how many there were."""
+    import json
+    from pathlib import Path
+
+    secs = []
+    for r in metrics.itertuples():
+        if r.state != "done":
+            continue
+        path = Path(study_dir) / r.case / "status.json"
+        try:
+            secs.append(float(json.loads(path.read_text())["wall_time_s"]))
+        except (OSError, ValueError, KeyError):
+            continue
+    return pack(secs, jobs), len(secs)
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    p = argparse.ArgumentParser(description="Project a study's cost from per-phase rates.")
+    p.add_argument("--phases", required=True, help="phases.csv of bench_fullscale.py")
+    p.add_argument("--metrics", required=True, help="metrics.csv of the study")
+    p.add_argument("--runs", help="run folder of the study, for the measured wall times")
+    p.add_argument("--old-end-time", type=float, default=100.0)
+    args = p.parse_args(argv)
+    phases = pd.read_csv(args.phases)
+    metrics = pd.read_csv(args.metrics)
+    done = metrics[metrics["state"] == "done"]
+    print(f"{len(done)} finished cases of {len(metrics)}")
+    print(project(phases, done, old_end_time=args.old_end_time))
+    if args.runs:
+        span, n = measured(done, args.runs)
+        print(f"measured: {n} cases, {span / 3600.0:.2f} h as run 2 at a time")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
