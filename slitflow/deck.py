@@ -27,11 +27,12 @@ class DeckValueError(ValueError):
 
 
 def templates_dir() -> Path:
-    """The deck templates: ``$SLITFLOW_TEMPLATES``, else ``templates/`` beside the package."""
+    """The deck templates: ``$SLITFLOW_TEMPLATES``, else the package's ``templates`` (in the
+    repository a link to the top-level ``templates/``; in a wheel a copy of it)."""
     env = os.environ.get(TEMPLATE_ENV)
     if env:
         return Path(env)
-    return Path(__file__).resolve().parent.parent / "templates"
+    return Path(__file__).resolve().parent / "templates"
 
 
 def num(value: Any) -> str:
