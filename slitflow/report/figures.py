@@ -53,12 +53,15 @@ def fig_arch(df: pd.DataFrame, results: dict[str, CaseResult], out: Path) -> lis
                              sharey=True)
     for ax, slope in zip(axes[0], slopes, strict=True):
         g = d[d["slope"] == slope].sort_values("slit_over_r")
-        for _, r in g.iterrows():
+        # the dumps are coarse in time, so several S/r share a point: draw the narrower outlets
+        # as larger markers underneath the wider ones
+        for k, (_, r) in enumerate(g.iterrows()):
             a = results[r["case"]].arch
             if a is None:
                 continue
             ok = a.halted_end
             ax.plot(a.t_stop_minus_t0[ok], a.centre_over_H[ok], "o",
+                    markersize=max(3.0, 11.0 - 1.0 * k), alpha=0.85,
                     label=f"S/r = {r['slit_over_r']:.3g}")
         ax.set_title(f"θ = {slope:g}°")
         ax.set_xlabel(r"$t_{stop} - t_0$ [s]")
