@@ -19,10 +19,17 @@ from pathlib import Path
 
 import numpy as np
 
-from slitflow import __version__, deck
+from slitflow import __version__, deck, physics
 from slitflow.barrier import Barrier, barrier_mesh, plane_mesh, write_stl
 from slitflow.contact import contact_settings
-from slitflow.packing import block_positions, packing_fraction, write_data_file
+from slitflow.packing import (
+    block_positions,
+    footprint,
+    packing_fraction,
+    poured_positions,
+    settle_plan,
+    write_data_file,
+)
 from slitflow.study.derive import GRAVITY, contact_input, contact_times, steps, timestep
 
 DECK = "in.slitflow"
@@ -39,6 +46,7 @@ FILES = {
     "final_restart": "restart/final.bin",
     "restart_book": "restart/book.txt",
 }
+SETTLE_FILE = "post/settle.txt"  # settled packing: the block as measured when the gate opens
 
 
 @dataclass
@@ -74,10 +82,18 @@ def _stl_bytes(points: np.ndarray, tris: np.ndarray) -> bytes:
         return p.read_bytes()
 
 
-def _data_bytes(case: dict) -> bytes:
+def _positions(case: dict) -> np.ndarray:
+    """Initial grain centres: the lattice block, or the column poured for settling."""
+    if case["particles"]["packing"] == "settled":
+        return poured_positions(case, case["case"]["seed"])
+    return block_positions(case, case["case"]["seed"])
+
+
+def _data_bytes(case: dict, pos: np.ndarray) -> bytes:
     g, p = case["geometry"], case["particles"]
-    pos = block_positions(case, case["case"]["seed"])
     top = g["height"] if g["lid"] else 3.0 * g["height"]
+    if p["packing"] == "settled":  # the poured column may stand above the lid until it settles
+        top = max(top, float(pos[:, 2].max()) + 1.5 * p["diameter"])
     with tempfile.TemporaryDirectory() as tmp:
         f = Path(tmp) / "particles.data"
         write_data_file(f, pos, p["diameter"], p["density"], (g["length"], g["width"], top))
@@ -119,12 +135,42 @@ def _approach_section(case: dict) -> dict:
     return {"lo": xg - half, "hi": xg + half, "radius": 0.5 * d}
 
 
-def render_context(case: dict, dt: float, barrier: Barrier, resume: bool) -> dict:
+def _settle_section(case: dict, plan: dict | None, dt: float, gravity_vector: list) -> dict | None:
+    """The settle stage of a settled packing (None for the lattice, whose deck has none)."""
+    if plan is None:
+        return None
+    g, p = case["geometry"], case["particles"]
+    D, theta = p["diameter"], math.radians(case["case"]["slope"])
+    grain_weight = physics.sphere_mass(D, p["density"]) * GRAVITY
+    normal = p["settle_gravity"] == "normal"
+
+    def core(lo: float, hi: float) -> list[float]:  # one D in from the mould's faces
+        return [lo + D, hi - D] if hi - lo > 3.0 * D else [lo, hi]
+
+    return {
+        "gate_x": plan["gate_x"], "rear_x": plan["rear_x"], "side_y": plan["side_y"],
+        "steps": {"min": steps(plan["fall_time"], dt), "max": steps(p["settle_max_time"], dt)},
+        "ke": p["settle_ke"] * p["count"] * grain_weight * D,
+        "gravity": GRAVITY * math.cos(theta) if normal else GRAVITY,
+        "gravity_vector": [0.0, 0.0, -1.0] if normal else gravity_vector,
+        "switch_gravity": normal,
+        "radius": 0.5 * D, "diameter": D, "grain_volume": math.pi * D**3 / 6.0,
+        "solid_volume": plan["solid_volume"], "area": plan["area"],
+        "core": core(*footprint(case)[:2]) + core(*footprint(case)[2:]),
+        "lid": g["height"] if g["lid"] else None,
+    }
+
+
+def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
+                   settle: dict | None = None) -> dict:
     """Everything the deck templates reference. Numbers stay numbers; the only strings are
-    fixed file names and the contact-model words assembled by :mod:`slitflow.contact`."""
+    fixed file names and the contact-model words assembled by :mod:`slitflow.contact`.
+    ``settle`` is the settled packing's plan (:func:`slitflow.packing.settle_plan`); the
+    resume deck is rendered without it, because a case resumes only after its gate opened."""
     g, run, out = case["geometry"], case["run"], case["output"]
     theta = math.radians(case["case"]["slope"])
     settings = contact_settings(contact_input(case, dt))
+    gravity_vector = [math.sin(theta), 0.0, -math.cos(theta)]
     gauge_x = g["barrier_x"] + g["barrier_thickness"] + g["gauge_offset"]
     halt_steps = steps(run["halt_time"], dt) if run["halt_time"] > 0 else 0
     return {
@@ -146,7 +192,7 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool) -> dic
         "processors": None,
         "neighbor_skin": run["neighbor_skin"] * case["particles"]["diameter"],
         "gravity": GRAVITY,
-        "gravity_vector": [math.sin(theta), 0.0, -math.cos(theta)],
+        "gravity_vector": gravity_vector,
         "contact": {
             "models": deck.trusted(settings.models),
             "keywords": deck.trusted(settings.keywords),
@@ -161,7 +207,8 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool) -> dic
         # grains deleted by the sink count as "lost" for LIGGGHTS; without a lid grains may
         # overtop and leave the box: neither is an error then (the books are kept by id)
         "lost": "warn" if (not g["lid"] or run["delete_distance"] > 0) else "error",
-        "files": FILES,
+        "files": dict(FILES, settle=SETTLE_FILE),
+        "settle": _settle_section(case, settle, dt, gravity_vector),
         "settings": settings,  # for the manifest; no template renders it
     }
 
@@ -178,10 +225,15 @@ def build_case(case: dict) -> CaseFiles:
     if case["run"]["delete_distance"] > 0:
         sink_x = gauge_x + case["run"]["delete_distance"]
         cf.files[FILES["sink"]] = _stl_bytes(*plane_mesh(sink_x, g["width"], g["height"]))
-    cf.files[FILES["data"]] = _data_bytes(case)
-    ctx = render_context(case, dt, barrier, False)
+    pos = _positions(case)
+    cf.files[FILES["data"]] = _data_bytes(case, pos)
+    plan = None
+    if case["particles"]["packing"] == "settled":
+        plan = settle_plan(case, pos, GRAVITY, case["case"]["slope"])
+    ctx = render_context(case, dt, barrier, False, plan)
     cf.files[DECK] = deck.render("in.slitflow.j2", ctx).encode()
-    cf.files[RESUME_DECK] = deck.render("in.resume.j2", dict(ctx, resume=True)).encode()
+    cf.files[RESUME_DECK] = deck.render("in.resume.j2",
+                                          dict(ctx, resume=True, settle=None)).encode()
     settings = ctx["settings"]
     times = contact_times(case, case["contact"]["model"], case["case"]["slope"])
     hashes = {name: hashlib.sha256(data).hexdigest() for name, data in sorted(cf.files.items())}
@@ -210,6 +262,13 @@ def build_case(case: dict) -> CaseFiles:
         "files": dict(FILES, deck=DECK, resume_deck=RESUME_DECK),
         "hashes": hashes,
     }
+    if plan is not None:
+        # planned here; measured when the gate opens, in post/settle.txt (SETTLE_FILE)
+        manifest["derived"]["settle"] = dict(
+            plan, min_steps=ctx["settle"]["steps"]["min"], max_steps=ctx["settle"]["steps"]["max"],
+            ke=ctx["settle"]["ke"], gravity=ctx["settle"]["gravity"],
+            gravity_vector=ctx["settle"]["gravity_vector"])
+        manifest["files"]["settle"] = SETTLE_FILE
     cf.manifest = manifest
     manifest["input_hash"] = cf.digest()
     cf.files["case.json"] = (json.dumps(manifest, indent=2, sort_keys=False) + "\n").encode()

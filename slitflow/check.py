@@ -17,6 +17,8 @@ from slitflow import liggghts
 
 _END = re.compile(r"^variable end_step\s+equal\s+\S+", re.MULTILINE)
 _CHUNK = re.compile(r"^variable chunk\s+equal\s+\S+", re.MULTILINE)
+_SETTLE = re.compile(r"^variable settle_(min|max)\s+equal\s+\S+", re.MULTILINE)
+_SETTLE_LID = re.compile(r"^variable settle_lid\s+equal\s+\S+", re.MULTILINE)
 
 
 @dataclass
@@ -28,8 +30,12 @@ class CheckResult:
 
 
 def shortened_deck(text: str, steps: int) -> str:
-    """The deck with its end step set to ``steps``."""
+    """The deck with its end step set to ``steps``. A settle stage, if the deck has one, is cut
+    to ``steps`` too, and its settled-height check is off (the grains have not settled yet):
+    the check is whether LIGGGHTS accepts the deck, not the packing."""
     text = _END.sub(f"variable end_step     equal {steps}", text, count=1)
+    text = _SETTLE.sub(lambda m: f"variable settle_{m.group(1)}   equal {steps}", text)
+    text = _SETTLE_LID.sub("variable settle_lid   equal 1.0e30", text)
     return _CHUNK.sub(f"variable chunk        equal {max(1, steps // 2)}", text, count=1)
 
 

@@ -96,8 +96,28 @@ FIELDS: tuple[Field, ...] = (
       "Random displacement of each lattice site, as a fraction of the gap between spheres.",
       lo=0.0, hi=1.0),
     F("particles.seed", "int", 12345, "-",
-      "Base seed of the packing (lattice-site deletion and jitter); replicate k adds k.",
-      lo=1, hi=2**31 - 1),
+      "Base seed of the packing (lattice-site deletion and jitter, or the poured positions); "
+      "replicate k adds k.", lo=1, hi=2**31 - 1),
+    F("particles.packing", "str", "lattice", "-",
+      "Released block: a cubic lattice with seeded deletions (exact, instant, but its bottom "
+      "layer rolls on the bed like a bearing) or grains poured in random layers above the "
+      "block's footprint and settled by LIGGGHTS behind a gate at block_front, removed at "
+      "t = 0 (a random packing in contact with the bed, at the cost of a settle stage).",
+      choices=("lattice", "settled")),
+    F("particles.settle_gravity", "str", "normal", "-",
+      "Settled packing: settle under the bed-normal part g cos(theta) of gravity, the "
+      "downslope part switched on as the gate opens (a flat-topped block of the same shape at "
+      "every slope, like the lattice), or under the full tilted gravity (above the angle of "
+      "repose the column slumps against the gate into a wedge, which may not fit under the "
+      "lid).", choices=("normal", "tilted")),
+    F("particles.settle_ke", "float", 1.0e-5, "-",
+      "Settled packing: the gate opens once the grains' mean kinetic energy is below this "
+      "fraction of m g D (1e-5: an rms speed of 1.4 % of sqrt(g D)), checked every "
+      "run.check_interval after the poured column's free fall.", lo=0.0, lo_open=True, hi=1.0),
+    F("particles.settle_max_time", "float", 5.0, "s",
+      "Settled packing: longest settling; the gate opens then even if settle_ke is not "
+      "reached (post/settle.txt records the kinetic energy it opened at).",
+      lo=0.0, lo_open=True),
     # ---- contact -----------------------------------------------------------------------
     F("contact.model", "str", "hooke", "-", "Normal contact law: linear spring-dashpot "
       "(model hooke/stiffness) or Hertz (model hertz); tangential history always.",
