@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from slitflow.case import build_case
+from slitflow.check import check_case
 from slitflow.metrics.core import first_arrival
 from slitflow.packing import block_positions, footprint, poured_positions
 from slitflow.study.load import StudyError, resolve
@@ -95,6 +96,18 @@ def test_bad_packing_is_one_line_naming_the_field(tmp_path):
     res = slitflow_cli("prepare", str(tmp_path / "bad.toml"), "--out", str(tmp_path / "o"))
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert "particles.settle_ke = 0.0: must be in (0, 1]" in res.stderr
+
+
+@pytest.mark.liggghts
+def test_prepare_check_of_a_settled_case_is_short(tmp_path, has_liggghts):
+    """``prepare --check`` cuts the settle stage to its few steps and skips the settled-height
+    check, whose column has not fallen yet; the rest of the deck is the real one."""
+    study = prepared_study(tmp_path, "smokecheck", SETTLED.format(name="smokecheck"))
+    res = check_case(study / CASE, steps=100, keep=tmp_path / "work")
+    assert res.ok, res.error + "\n" + res.output[-2000:]
+    row = (tmp_path / "work/post/settle.txt").read_text().splitlines()[1].split()
+    assert int(row[0]) == 100
+    assert "mesh barrier containing 4 triangle(s) successful" in res.output
 
 
 def _frame(path: Path) -> np.ndarray:
