@@ -1,13 +1,19 @@
-"""The released block: a cubic lattice of spheres with seeded site deletion.
+"""The released block: a cubic lattice with seeded site deletion, or a poured column to settle.
 
-Why a lattice and not insertion-and-settling behind a gate: it is exact and instant. The count
-is exactly the requested one, the result is bit-identical for a given seed (replicates differ
-only by their seed), and no settling run is needed. With the paper's block (4.60 x 1.90 x 1.00 m,
+``particles.packing = "lattice"`` (the default) is exact and instant. The count is exactly the
+requested one, the result is bit-identical for a given seed (replicates differ only by their
+seed), and no settling run is needed. With the paper's block (4.60 x 1.90 x 1.00 m,
 D = 0.1 m) the lattice has 46 x 19 x 10 = 8740 sites; keeping 7640 of them gives a solid
 fraction of 7640 (pi D^3 / 6) / 8.74 m3 = 0.458, which is exactly the paper's released mass
 in the paper's block volume. Lattice spacing along each axis is ``block size / sites >= D``, so
 no two spheres overlap at t = 0. An optional jitter moves each sphere by a random fraction of
-the free gap, breaking the lattice's symmetry without creating overlaps.
+the free gap, breaking the lattice's symmetry without creating overlaps. Its bottom layer,
+though, stands on the bed in rows that can roll like a bearing.
+
+``particles.packing = "settled"`` pours the same grains at random above the block's footprint
+(:func:`poured_positions`); the deck lets them settle behind a gate before the flow's clock
+starts (``templates/partials/settle.j2``), which gives a random packing in contact with the
+bed at the price of a settle stage. :func:`settle_plan` is what that stage needs.
 """
 
 from __future__ import annotations
