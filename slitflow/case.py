@@ -191,6 +191,7 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
         "approach": _approach_section(case),
         "processors": None,
         "neighbor_skin": run["neighbor_skin"] * case["particles"]["diameter"],
+        "sort_atoms": run["sort_atoms"],
         "gravity": GRAVITY,
         "gravity_vector": gravity_vector,
         "contact": {

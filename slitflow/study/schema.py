@@ -198,6 +198,11 @@ FIELDS: tuple[Field, ...] = (
       "(one LIGGGHTS run chunk).", lo=0.0, lo_open=True),
     F("run.delete_distance", "float", 0.0, "m", "Delete grains this far downstream of the "
       "gauge plane (0 = keep them); they stay counted as passed.", lo=0.0),
+    F("run.sort_atoms", "bool", False, "-", "Sort the atoms in space every 1000 steps "
+      "(atom_modify sort). Runs with the mesh fixes of LIGGGHTS 3.8 and gives the same flow "
+      "statistics; 13 % less CPU late in a full-scale case, where the grains have mixed in "
+      "memory (docs/performance.md). Off by default so that every case of a study renders the "
+      "same deck as the cases already run and archived."),
     F("run.neighbor_skin", "float", 0.2, "-", "Neighbour-list skin as a fraction of D.",
       lo=0.01, hi=2.0),
     # ---- output -------------------------------------------------------------------------
