@@ -246,7 +246,9 @@ def main(argv=None) -> int:
     if args.project:
         from projection import project  # noqa: PLC0415 (benchmarks/ sibling module)
         print()
-        print(project(med, pd.read_csv(args.project), old_end_time=100.0))
+        metrics = pd.read_csv(args.project)
+        print(project(med, metrics[metrics["state"] == "done"], old_end_time=100.0))
+        print(project(med, metrics, old_end_time=100.0, pending_end_time=100.0))
     return 0
 
 

@@ -45,17 +45,27 @@ def paired_slowdown(phases: pd.DataFrame, base: str = "f35") -> dict[str, float]
             for (s, ph) in rate if s == base and (f"{base}_pair", ph) in rate}
 
 
+def _settled(r) -> bool:
+    return str(getattr(r, "closed", "")).lower() == "true" or \
+        str(getattr(r, "jammed", "")).lower() == "true"
+
+
 def project(phases: pd.DataFrame, metrics: pd.DataFrame, jobs: int = 2,
-            old_end_time: float | None = None) -> str:
+            old_end_time: float | None = None, pending_end_time: float | None = None) -> str:
     """A text table: per setting the projected wall hours of the study in ``metrics``.
 
     ``phases`` has columns setting, phase, wall_per_sim_s; ``metrics`` one row per case with
-    t0, t_end, closed and jammed. With ``old_end_time`` the setting named ``old`` is charged
-    that end time for every case that was not jammed or closed (the halt on all grains never
-    fires while passed grains move at the end wall).
+    state, t0, t_end, closed and jammed. A finished case costs its phases up to its ``t_end``.
+    With ``pending_end_time`` a case that has not finished is charged as draining to that end
+    time (an upper bound), with the median t0 of the finished ones. With ``old_end_time`` the
+    setting named ``old`` is charged that end time for every case but the closed ones: its
+    halt watched all grains at every check, and the passed grains at the end wall and the
+    twitching deposit kept it from firing (``docs/performance.md``).
     """
     lines = ["setting  cases  projected wall hours (2 cases at a time on 2 cores)"]
     slow = paired_slowdown(phases)
+    done = metrics[metrics["state"] == "done"]
+    t0_typ = float(done["t0"].median()) if len(done) else 1.0
     for setting, grp in phases.groupby("setting"):
         if setting.endswith(("_pair", "_np2")):
             continue
@@ -65,11 +75,16 @@ def project(phases: pd.DataFrame, metrics: pd.DataFrame, jobs: int = 2,
             continue
         secs = []
         for r in metrics.itertuples():
-            settled = bool(r.closed) or bool(getattr(r, "jammed", False) is True)
-            t_end = float(r.t_end)
-            if setting == "old" and old_end_time and not settled:
-                t_end = old_end_time
-            secs.append(case_seconds(rates, float(r.t0), t_end, not settled))
+            if r.state == "done":
+                t0, t_end, draining = float(r.t0), float(r.t_end), not _settled(r)
+            elif pending_end_time:
+                t0, t_end, draining = t0_typ, pending_end_time, True
+            else:
+                continue
+            closed = str(getattr(r, "closed", "")).lower() == "true"
+            if setting == "old" and old_end_time and not closed:
+                t_end = max(t_end, old_end_time)
+            secs.append(case_seconds(rates, t0, t_end, draining))
         lines.append(f"{setting:16s} {len(secs):5d}  {pack(secs, jobs) / 3600.0:8.2f}")
     return "\n".join(lines)
 
@@ -100,12 +115,17 @@ def main(argv=None) -> int:
     p.add_argument("--metrics", required=True, help="metrics.csv of the study")
     p.add_argument("--runs", help="run folder of the study, for the measured wall times")
     p.add_argument("--old-end-time", type=float, default=100.0)
+    p.add_argument("--end-time", type=float, default=100.0,
+                   help="end time charged to an unfinished case")
     args = p.parse_args(argv)
     phases = pd.read_csv(args.phases)
     metrics = pd.read_csv(args.metrics)
     done = metrics[metrics["state"] == "done"]
-    print(f"{len(done)} finished cases of {len(metrics)}")
+    print(f"{len(done)} finished cases of {len(metrics)}; the finished cases:")
     print(project(phases, done, old_end_time=args.old_end_time))
+    print(f"all {len(metrics)} cases, the unfinished ones draining to {args.end_time:g} s:")
+    print(project(phases, metrics, old_end_time=args.old_end_time,
+                  pending_end_time=args.end_time))
     if args.runs:
         span, n = measured(done, args.runs)
         print(f"measured: {n} cases, {span / 3600.0:.2f} h as run 2 at a time")
