@@ -6,7 +6,8 @@ halt criterion every ``run.check_interval``. This replays, on the rows at those 
 
 * ``instant``: ``halt_time`` worth of consecutive checks below ``halt_ke`` (the earlier deck);
 * ``window``: consecutive windows of ``halt_time``; stop at the end of one in which at least
-  half the checks are below ``halt_ke`` and the passed count did not change (the deck's now);
+  half the checks and the last one are below ``halt_ke`` and the passed count did not change
+  (the deck's criterion);
 
 each on ``ke_ret`` and on ``ke``. The checks are replayed on the series rows nearest to the
 check times (the series interval need not divide the check interval), so a replayed stop can
@@ -50,7 +51,7 @@ def window(t, e, passed, halt_ke, halt_time):
         n += 1
         quiet += ei < halt_ke
         if ti - start >= halt_time - 1e-9:
-            if 2 * quiet >= n and pi == p0:
+            if 2 * quiet >= n and ei < halt_ke and pi == p0:
                 return ti
             start, quiet, n, p0 = ti, 0, 0, pi
     return np.nan

@@ -2,8 +2,8 @@
 rest and never while grains are still passing the slit.
 
 The criterion (templates/partials/halt.j2): in consecutive windows of ``run.halt_time``, the run
-stops at the end of a window in which at least half the checks found the retained kinetic
-energy below ``run.halt_ke`` and no grain crossed the gauge.
+stops at the end of a window in which at least half the checks, and the last one, found the
+retained kinetic energy below ``run.halt_ke`` and no grain crossed the gauge.
 
 The study is the smoke geometry with a wide slit (S/r 8, most of the mass drains) and the closed
 reference, run long enough for both to come to rest; grains past the sink plane are deleted, and

@@ -34,10 +34,8 @@ closed_reference = false
 """
 
 
-def test_lattice_decks_are_byte_identical_to_the_recorded_ones():
-    """Every deck and data file of the paper, demo and smoke presets, as rendered before the
-    settled option existed (sha256 recorded in tests/decks/lattice_deck_hashes.json)."""
-    want = json.loads(HASHES.read_text())
+def rendered_hashes() -> dict[str, str]:
+    """sha256 of every deck and data file of the paper, demo and smoke presets."""
     got = {}
     for preset in ("paper", "demo", "smoke"):
         for case in expand(resolve(None, preset)):
@@ -45,6 +43,16 @@ def test_lattice_decks_are_byte_identical_to_the_recorded_ones():
             for name in ("in.slitflow", "in.resume", "particles.data"):
                 got[f"{preset}/{case['case']['id']}/{name}"] = \
                     hashlib.sha256(files[name]).hexdigest()
+    return got
+
+
+def test_lattice_decks_are_byte_identical_to_the_recorded_ones():
+    """Every deck and data file of the paper, demo and smoke presets renders as recorded in
+    tests/decks/lattice_deck_hashes.json: options such as the settled packing leave the
+    default decks alone. A deliberate change of the default decks records them anew with
+    ``python -m tests.test_settled_packing``."""
+    want = json.loads(HASHES.read_text())
+    got = rendered_hashes()
     assert got.keys() == want.keys()
     assert [k for k in want if got[k] != want[k]] == []
 
@@ -211,3 +219,7 @@ def test_settled_case_interrupted_while_settling_and_while_flowing_resumes(tmp_p
     # the resumed run did not settle again
     assert "SLITFLOW_SETTLED" not in (case / "log.liggghts").read_text()
     assert math.isfinite(first_arrival(rows[:, 1], rows[:, 2:5]))
+
+
+if __name__ == "__main__":
+    HASHES.write_text(json.dumps(rendered_hashes(), indent=1, sort_keys=True) + "\n")
