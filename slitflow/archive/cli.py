@@ -10,14 +10,11 @@ import dataclasses
 from pathlib import Path
 
 from slitflow.metrics.config import MetricsConfig
+from slitflow.report.cli import FLAGS as REPORT_FLAGS
 
-#: The table settings that can be chosen at archive time (docs/metrics.md).
-FLAGS = {
-    "--intervals": ("n_intervals", "height intervals of the arch table (10)"),
-    "--window-up": ("window_up_D", "slit window upstream of the barrier face [D] (2)"),
-    "--window-down": ("window_down_D", "slit window downstream of the barrier [D] (0.5)"),
-    "--gauge-upstream": ("gauge_upstream_D", "approach gauge upstream of the barrier [D] (10)"),
-}
+#: The report's flags that fix the geometry of the stored tables (same names and meaning).
+FLAGS = {k: REPORT_FLAGS[k] for k in ("--intervals", "--window-up", "--window-down",
+                                       "--gauge-upstream")}
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
