@@ -28,7 +28,7 @@ from slitflow.study.manifest import load_manifest
 TABLE = [("case", "case"), ("slope", "θ [°]"), ("slit_over_r", "S/r"), ("t0", "t0 [s]"),
          ("arch_height_over_Hbar", "H_arch/H_bar"), ("pct_not_retained", "%nr"),
          ("F_max_N", "F_max^N [N]"), ("F_max_N_ma", "F_max^N MA [N]"),
-         ("M_max_x", "M_max^x [N m]"), ("F_over_F0", "F/F0"), ("F_over_Fst", "F/Fst"),
+         ("M_max_over", "M_max^over [N m]"), ("F_over_F0", "F/F0"), ("F_over_Fst", "F/Fst"),
          ("t_lag", "t_lag [s]"), ("froude", "Fr"), ("jammed", "jammed")]
 
 
