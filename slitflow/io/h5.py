@@ -39,6 +39,7 @@ import h5py
 import numpy as np
 import pandas as pd
 
+from slitflow.folders import read_json_object
 from slitflow.io.dump import Frame, iter_frames, resolve_dump_paths
 from slitflow.io.errors import DumpFormatError
 from slitflow.io.series import read_passed, read_series
@@ -499,7 +500,7 @@ def write_case_h5(case_dir: str | os.PathLike, out: str | os.PathLike | None = N
     params = None
     cj = case / "case.json"
     if cj.exists():
-        params = json.loads(cj.read_text())
+        params = read_json_object(cj, "case.json")
     try:
         dumps = resolve_dump_paths(str(case / dump_glob))
     except FileNotFoundError:
