@@ -13,7 +13,7 @@ from slitflow import liggghts
 from slitflow.errors import UserError
 from slitflow.runner import case_runner, slurm
 from slitflow.runner.local import StudyLock, archived_cases, plan, run_pool, select_cases
-from slitflow.runner.progress import Progress, hms
+from slitflow.runner.progress import Progress, hms, say
 from slitflow.study.manifest import load_manifest
 
 
@@ -94,11 +94,11 @@ def run(args: argparse.Namespace) -> int:
             prog = Progress([c["id"] for c in todo], mode=mode, interval=args.interval,
                             already={c["id"]: s for c, s in skipped})
             if mode != "quiet":
-                print(f"study {study.get('name', study_dir)}: {len(todo)} to run, "
+                say(f"study {study.get('name', study_dir)}: {len(todo)} to run, "
                       f"{len(skipped)} skipped ({', '.join(sorted({s for _, s in skipped}))})"
                       if skipped else f"study {study.get('name', study_dir)}: "
-                                      f"{len(todo)} to run", flush=True)
-                print(f"jobs {jobs}, {args.np} rank(s) per case", flush=True)
+                                      f"{len(todo)} to run")
+                say(f"jobs {jobs}, {args.np} rank(s) per case")
             with prog:
                 statuses = run_pool(study_dir, todo, jobs, np=args.np, timeout=args.timeout,
                                     force=args.force, progress=prog.update, stop=stop)
@@ -109,11 +109,11 @@ def run(args: argparse.Namespace) -> int:
     for st in statuses:
         n[st["state"]] = n.get(st["state"], 0) + 1
     wall = sum(st.get("wall_time_s", 0.0) or 0.0 for st in statuses)
-    print(f"summary: {n['done']} done, {n['failed']} failed, {n['pending']} interrupted, "
+    say(f"summary: {n['done']} done, {n['failed']} failed, {n['pending']} interrupted, "
           f"{len(skipped)} skipped; case wall time {hms(wall)}")
     for st in statuses:
         if st["state"] == "failed":
-            print(f"  FAILED {st['id']} ({st['reason']}): {st.get('error')}")
+            say(f"  FAILED {st['id']} ({st['reason']}): {st.get('error')}")
     if signalled or n["pending"]:
         print("interrupted: run the same command again to resume", file=sys.stderr)
         return 130

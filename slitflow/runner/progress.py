@@ -20,6 +20,29 @@ def hms(seconds: float | None) -> str:
     return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}"
 
 
+def _silence(stream) -> None:
+    """Point ``stream``'s file descriptor at /dev/null, so that the interpreter's own flush at
+    exit does not fail on the closed pipe either (Python docs, "Note on SIGPIPE")."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, stream.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def say(line: str, stream=None) -> bool:
+    """Print ``line``; False (and the stream silenced) if its reader has gone."""
+    stream = stream or sys.stdout
+    try:
+        print(line, file=stream, flush=True)
+        return True
+    except BrokenPipeError:
+        _silence(stream)
+        return False
+
+
 class Progress:
     def __init__(self, ids: list[str], mode: str = "live", interval: float = 30.0,
                  stream=None, already: dict[str, str] | None = None):
@@ -80,16 +103,22 @@ class Progress:
         extra = f" ({c['reason']})" if c.get("reason") else ""
         if c.get("error") and state == "failed":
             extra += f": {c['error']}"
-        print(f"[{stamp}] {c['id']} {state}{extra}", file=self.stream, flush=True)
+        self._emit(f"[{stamp}] {c['id']} {state}{extra}")
 
     def _print_running(self) -> None:
         with self.lock:
             n = self.counts()
             running = [c for c in self.cases.values() if c.get("state") == "running"]
-        print(f"[{hms(time.monotonic() - self.t0)}] done {n['done']} running {n['running']} "
-              f"failed {n['failed']} queued {n['queued']}", file=self.stream, flush=True)
+        self._emit(f"[{hms(time.monotonic() - self.t0)}] done {n['done']} running "
+                   f"{n['running']} failed {n['failed']} queued {n['queued']}")
         for c in running:
-            print("    " + self._line(c), file=self.stream, flush=True)
+            self._emit("    " + self._line(c))
+
+    def _emit(self, line: str) -> None:
+        """Print one line; if the reader has gone (``slitflow run ... | head``), stop printing
+        rather than stop the run: the cases go on and keep their status files."""
+        if self.mode != "quiet" and not say(line, self.stream):
+            self.mode = "quiet"
 
     def _table(self):
         from rich.table import Table
