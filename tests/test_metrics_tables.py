@@ -156,7 +156,10 @@ def test_full_scale_case_archives_below_one_megabyte(tmp_path, capsys):
     back = read_case_file(path, "case.h5")
     for c in ("step", "time", "passed_mass", "passed_count", "natoms", "ap_count"):
         np.testing.assert_array_equal(back.series[c], tb.series[c])  # stored exactly
-    np.testing.assert_allclose(back.series["fx"], tb.series["fx"], rtol=6e-7)
+    # compact: absolute error at most half a quantum, 2**-21 of the column's largest magnitude
+    fx = tb.series["fx"].to_numpy(float)
+    bound = 2.0 ** -21 * np.max(np.abs(fx))
+    assert np.max(np.abs(back.series["fx"].to_numpy(float) - fx)) <= bound
     for k in FrameTable.NAMES:
         np.testing.assert_array_equal(getattr(back.frames, k), getattr(tb.frames, k))
     np.testing.assert_array_equal(back.final.columns["id"], tb.final.columns["id"])

@@ -15,8 +15,11 @@ A float column that must stay exact is always stored as float64: the series' tim
 mass, integer-valued columns and columns with few distinct values (step functions, a constant
 radius), and the whole per-frame table (what the arch metric and the mass balance read). Every
 other float column is stored per ``precision``: ``"double"`` float64; ``"single"`` float32
-(relative error <= 6e-8); ``"compact"`` (default) float32 rounded to 20 mantissa bits (relative
-error <= 6e-7, far below the scatter between DEM replicates), which brings that case to 0.95 MB.
+(relative error <= 6e-8); ``"compact"`` (default) integer multiples of a power-of-two quantum
+of at most 2**-20 of the column's largest magnitude (absolute error <= 4.8e-7 of it, far below
+the scatter between DEM replicates): a force that hovers around zero then costs a few bits a
+row instead of a float's worth of noise. A 91 s Table-1 case that drained 78 % of its mass
+through the slit takes 0.8 MB this way against 1.15 MB as float32 with 20 mantissa bits.
 Each dataset is stored as it is or as differences of its bit patterns, whichever deflates better
 (attribute ``coding``), which makes a time axis or a force at rest almost free.
 """
@@ -47,8 +50,11 @@ CASES = "cases"
 #: Series columns always stored as float64 (the time axis and the mass balance).
 EXACT = frozenset({"time", "passed_mass"})
 PRECISIONS = ("compact", "single", "double")
-#: Mantissa bits kept by ``precision="compact"`` (of float32's 23): relative error <= 4.8e-7.
+#: ``precision="compact"``: a column is stored as integer multiples of a power-of-two quantum
+#: at most 2**-COMPACT_BITS of its largest magnitude (absolute error <= half of that).
 COMPACT_BITS = 20
+#: The integer that stands for NaN in a quantized column.
+NAN_CODE = np.iinfo(np.int32).min
 
 
 def is_archive(root: str | Path) -> bool:
@@ -66,15 +72,18 @@ def _keep_exact(name: str, v: np.ndarray, table: str = "") -> bool:
     return f.size == 0 or bool(np.all(f == np.round(f))) or np.unique(f).size <= 64
 
 
-def _round_bits(a: np.ndarray, keep: int) -> np.ndarray:
-    """float32 rounded to nearest with ``keep`` of its 23 mantissa bits (relative error at most
-    2**-(keep + 1)); the zeroed low bits cost nothing after shuffle + deflate."""
-    drop = 23 - keep
-    u = a.view(np.uint32).copy()
+def _quantize(a: np.ndarray) -> tuple[np.ndarray, float] | None:
+    """``a`` as int32 multiples of a power-of-two quantum no larger than 2**-COMPACT_BITS of
+    its largest magnitude, or None for a column without finite non-zero values. Multiples of a
+    power of two times small integers are exact in float64, so decoding is reproducible."""
     ok = np.isfinite(a)
-    half, mask = np.uint32(1 << (drop - 1)), np.uint32(~((1 << drop) - 1) & 0xFFFFFFFF)
-    u[ok] = (u[ok] + half) & mask
-    return u.view(np.float32)
+    scale = float(np.max(np.abs(a[ok]))) if ok.any() else 0.0
+    if scale == 0.0:
+        return None
+    quantum = 2.0 ** (int(np.floor(np.log2(scale))) - COMPACT_BITS)
+    q = np.full(a.shape, NAN_CODE, dtype=np.int32)
+    q[ok] = np.round(a[ok] / quantum).astype(np.int32)
+    return q, quantum
 
 
 def _shuffled_size(a: np.ndarray) -> int:
@@ -98,11 +107,14 @@ def _put(g: h5py.Group, name: str, data, precision: str, exact: bool = False,
     """One compressed dataset (gzip + shuffle); floats per the precision rule, stored as they
     are or as bit-pattern differences (attribute ``coding = "delta"``), whichever is smaller."""
     a = np.asarray(data)
+    quantum = None
     if a.dtype.kind == "f" and precision != "double" and not exact \
             and not _keep_exact(name, a.astype(float), table):
-        a = a.astype(np.float32)
-        if precision == "compact":
-            a = _round_bits(a, COMPACT_BITS)
+        packed = _quantize(a.astype(float)) if precision == "compact" else None
+        if packed is not None:
+            a, quantum = packed
+        else:
+            a = a.astype(np.float32)
     elif a.dtype.kind == "f":
         a = a.astype(np.float64)
     elif a.dtype.kind == "b":
@@ -120,6 +132,8 @@ def _put(g: h5py.Group, name: str, data, precision: str, exact: bool = False,
     if coding:
         ds.attrs["coding"] = "delta"
         ds.attrs["dtype"] = coding
+    if quantum is not None:
+        ds.attrs["quantum"] = quantum
 
 
 def _get(ds: h5py.Dataset) -> np.ndarray:
@@ -127,6 +141,10 @@ def _get(ds: h5py.Dataset) -> np.ndarray:
     v = ds[()]
     if ds.attrs.get("coding") == "delta":
         v = _undelta(v, np.dtype(ds.attrs["dtype"]))
+    if "quantum" in ds.attrs:
+        q = v
+        v = q.astype(np.float64) * float(ds.attrs["quantum"])
+        v[q == NAN_CODE] = np.nan
     return v
 
 
