@@ -149,3 +149,23 @@ def test_user_errors_are_one_line_and_write_nothing(smoke_done, tmp_path):
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and "--intervals" in res.stderr
     res = slitflow_cli("run", str(smoke_done), "--archive", str(tmp_path / "nope"))
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and "archive" in res.stderr
+
+
+def test_unfinished_cases_of_other_inputs_never_replace_archived_results(smoke_done, tmp_path):
+    """A study prepared anew with another deck (other input hashes) and not yet run, archived
+    into the same archive, leaves the finished results there; `run --archive` still runs its
+    cases, because their inputs differ."""
+    arch = tmp_path / "arch"
+    assert slitflow_cli("archive", str(smoke_done), "--out", str(arch)).returncode == 0
+    before = json.loads((arch / "archive.json").read_text())["cases"]
+    redo = prepared_study(tmp_path, "smoke2", 'preset = "smoke"\n[study]\nname = "smoke"\n'
+                                              "[run]\nhalt_time = 0.3\n")
+    res = slitflow_cli("archive", str(redo), "--out", str(arch))
+    assert res.returncode == 0, res.stderr
+    assert "of other inputs" in res.stdout
+    after = json.loads((arch / "archive.json").read_text())["cases"]
+    for cid, entry in before.items():
+        assert after[cid]["state"] == "done" and after[cid]["input_hash"] == entry["input_hash"]
+    plan = slitflow_cli("run", str(redo), "--archive", str(arch), "--quiet")
+    assert plan.returncode == 0, plan.stderr
+    assert "2 done" in plan.stdout, plan.stdout

@@ -118,7 +118,8 @@ def _merged_manifest(out: Path, study: dict) -> dict:
 
 
 def _decide(case_dir: Path, entry: dict, old: dict | None, fp: dict) -> str:
-    """``write``, ``status`` (status only), ``unchanged``, ``keep`` or ``skip:<reason>``."""
+    """``write``, ``status`` (status only), ``unchanged``, ``keep``, ``keep-other`` (a done copy
+    of other inputs) or ``skip:<reason>``."""
     try:
         read_case_json(case_dir)
     except CaseReadError as exc:
@@ -129,8 +130,10 @@ def _decide(case_dir: Path, entry: dict, old: dict | None, fp: dict) -> str:
         return "unchanged"
     if state == "done":
         return "write"
-    if old is not None and old.get("state") == "done" and same_inputs:
-        return "keep"
+    if old is not None and old.get("state") == "done":
+        # an unfinished run never replaces a finished result, even of other inputs: the
+        # archive keeps it until a finished run of the new inputs replaces it
+        return "keep" if same_inputs else "keep-other"
     return "status"
 
 
@@ -189,7 +192,9 @@ def archive_study(study_dir: str | Path, out: str | Path, cfg: MetricsConfig = D
             continue
         else:
             summary.actions[cid] = {"unchanged": "unchanged",
-                                    "keep": "kept (archived copy is done)"}[action]
+                                    "keep": "kept (archived copy is done)",
+                                    "keep-other": "kept (archived copy is done, of other "
+                                                  "inputs: run it again to replace it)"}[action]
         if target.exists():
             summary.sizes[cid] = target.stat().st_size
             idx["cases"].setdefault(cid, {"file": f"{CASES}/{cid}.h5"})["bytes"] = \
