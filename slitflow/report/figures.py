@@ -111,6 +111,7 @@ def fig_force_moment(df: pd.DataFrame, out: Path) -> list[Path]:
         a1.set_title("(A) peak normal force")
     _vs_sr(a2, d, "M_max_over", r"$M_{max}$ about the base line [N m]")
     a2.set_title("(B) peak overturning moment")
+    fig.subplots_adjust(wspace=0.3)
     return _save(fig, out, "fig5_force_moment_vs_Sr")
 
 
