@@ -134,6 +134,8 @@ def _decide(case_dir: Path, entry: dict, old: dict | None, fp: dict) -> str:
         # an unfinished run never replaces a finished result, even of other inputs: the
         # archive keeps it until a finished run of the new inputs replaces it
         return "keep" if same_inputs else "keep-other"
+    if old is not None and same_inputs and old.get("state") == state == "pending":
+        return "unchanged"  # nothing to record: the same case, still not started
     return "status"
 
 
