@@ -192,7 +192,10 @@ def main(argv=None) -> int:
     p.add_argument("--ref-end", type=float, default=5.0)
     p.add_argument("--restart-every", type=float, default=0.5)
     p.add_argument("--drain-at", type=float, default=1.5)
-    p.add_argument("--project", type=Path, help="metrics.csv to project the cost of")
+    p.add_argument("--project", type=Path,
+                   default=ROOT / "docs" / "reproduction" / "paper" / "metrics.csv",
+                   help="metrics.csv of the study to project the cost of (default: the "
+                        "reproduction archive's, when there is one)")
     args = p.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     names = args.only.split(",")
@@ -243,7 +246,7 @@ def main(argv=None) -> int:
     print(table.reindex(names).round(2).to_string())
     print("\nratio to the old defaults")
     print(ratio.reindex(names).round(3).to_string())
-    if args.project:
+    if args.project and args.project.is_file():
         from projection import project  # noqa: PLC0415 (benchmarks/ sibling module)
         print()
         metrics = pd.read_csv(args.project)
