@@ -18,11 +18,12 @@ deck of the setting supplies timestep, contact table, neighbour and output setti
 settings taking turns window by window so that a drift of the machine's speed hits all of
 them alike. Reported per phase: wall seconds per simulated second, particle-steps per second,
 LIGGGHTS' own breakdown (Pair / Neigh / Comm / Output / Other), and each setting's ratio to the
-old defaults. With ``--project CSV`` (a ``metrics.csv`` with ``t0`` and ``t_end`` per case,
-e.g. of the reproduction archive) the per-phase rates are multiplied out to that study.
+old defaults. Then the per-phase rates are multiplied out to a study (``--project``, by default
+the reproduction archive's ``metrics.csv``): its finished cases, and all of them with the
+unfinished ones charged as draining to 100 s.
 
     .venv/bin/python benchmarks/bench_fullscale.py [--out runs/bench/fullscale] [--window 0.25]
-        [--repeat 1] [--only old,f20] [--project docs/reproduction/metrics.csv]
+        [--repeat 1] [--only old,f20] [--project METRICS_CSV]
 """
 
 from __future__ import annotations
