@@ -14,14 +14,15 @@ from tests.conftest import prepared_study, slitflow_cli
 pytestmark = [pytest.mark.liggghts]
 
 
-#: Smoke, one case, long enough (~8 s of wall time) for several progress writes.
+#: Smoke, one case, long enough (~10 s of wall time on an idle machine) for several progress
+#: writes.
 TOML = """preset = "smoke"
 [study]
 name = "smokelive"
 [sweep]
 slit_over_r = [4.0]
 [run]
-end_time = 9.0
+end_time = 40.0
 halt_time = 0.0
 """
 
