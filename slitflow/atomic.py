@@ -29,6 +29,8 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], object],
     os.close(fd)
     try:
         write(Path(tmp))
+        with open(tmp, "rb+") as f:  # on disk before it replaces the old file (power loss)
+            os.fsync(f.fileno())
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     finally:

@@ -8,11 +8,11 @@ runner is killed mid-write.
 from __future__ import annotations
 
 import json
-import os
 import socket
-import tempfile
 from datetime import UTC, datetime
 from pathlib import Path
+
+from slitflow.atomic import atomic_write_text
 
 STATUS = "status.json"
 STATES = ("pending", "running", "done", "failed")
@@ -21,24 +21,6 @@ STATES = ("pending", "running", "done", "failed")
 def now() -> str:
     """ISO 8601 UTC timestamp, seconds resolution."""
     return datetime.now(UTC).replace(microsecond=0).isoformat()
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` so that the file is always either the old or the new one."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 def new_status(case_id: str) -> dict:
