@@ -1,9 +1,9 @@
 """The ``slitflow`` command: one thin entry point; each subcommand lives in its own module.
 
 A subcommand module provides ``add_parser(subparsers)`` (which sets ``func`` on its parser) and a
-``run(args) -> int``. Errors a user can fix raise :class:`slitflow.errors.UserError` (or a
-subclass such as ``StudyError``); they are printed one per line and exit with code 2, never as a
-traceback.
+``run(args) -> int``. Every error slitflow raises derives from
+:class:`slitflow.errors.SlitflowError`; it is printed one line per problem and exits with code 2,
+never as a traceback.
 """
 
 from __future__ import annotations
@@ -13,8 +13,7 @@ import importlib
 import sys
 
 from slitflow import __version__
-from slitflow.errors import UserError
-from slitflow.study.load import StudyError
+from slitflow.errors import SlitflowError
 
 # Subcommands in the order of the data path: name -> (module, one-line help). Only the module
 # of the command being run is imported (the others pull in matplotlib, h5py, pandas, ...), so
@@ -73,12 +72,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except StudyError as exc:
-        for p in exc.problems:
-            print(f"error: {exc.source}: {p}", file=sys.stderr)
-        return 2
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+    except SlitflowError as exc:
+        for line in exc.lines():
+            print(f"error: {line}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

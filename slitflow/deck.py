@@ -17,12 +17,14 @@ from typing import Any
 
 import jinja2
 
+from slitflow.errors import SlitflowError
+
 TEMPLATE_ENV = "SLITFLOW_TEMPLATES"
 _WORD = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-/*]{0,127}$")
 _NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
 
 
-class DeckValueError(ValueError):
+class DeckValueError(SlitflowError, ValueError):
     """A value that may not be written into a deck."""
 
 

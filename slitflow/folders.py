@@ -17,7 +17,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from slitflow.errors import UserError
+from slitflow.errors import SlitflowError
 
 __all__ = ["FolderError", "CaseFolder", "StatusRead", "read_json_object", "has_finished_outputs",
            "rerun_refusal", "STATES"]
@@ -26,7 +26,7 @@ STATES = ("pending", "running", "done", "failed")
 _MAX_JSON = 64 << 20  # no case.json or status.json is anywhere near this; refuse bigger files
 
 
-class FolderError(UserError):
+class FolderError(SlitflowError):
     """A file of a study or case folder is missing or unreadable.
 
     ``path`` is the file, ``reason`` what is wrong with it (short, no location); ``str()`` is

@@ -97,10 +97,10 @@ def test_selection(smoke_study):
     assert len(select_cases(study, None, ["theta=40"])) == 2
     assert select_cases(study, None, ["theta=30"]) == []
     assert [c["id"] for c in select_cases(study, ["theta40_Sr4"], None)] == ["theta40_Sr4"]
-    from slitflow.errors import UserError
-    with pytest.raises(UserError, match="no such case"):
+    from slitflow.errors import SlitflowError
+    with pytest.raises(SlitflowError, match="no such case"):
         select_cases(study, ["nope"], None)
-    with pytest.raises(UserError, match="unknown key"):
+    with pytest.raises(SlitflowError, match="unknown key"):
         select_cases(study, None, ["colour=red"])
 
 

@@ -42,13 +42,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def run(args) -> int:
     from slitflow.archive.write import archive_study
-    from slitflow.errors import UserError
+    from slitflow.errors import SlitflowError
 
     kw = {name: getattr(args, name) for name, _ in FLAGS.values()
           if getattr(args, name, None) is not None}
     cfg = dataclasses.replace(MetricsConfig(), **kw)
     if cfg.n_intervals < 1:
-        raise UserError("--intervals must be at least 1")
+        raise SlitflowError("--intervals must be at least 1")
     s = archive_study(args.study, args.out, cfg, precision=args.precision)
     if not args.quiet:
         for cid, action in s.actions.items():

@@ -10,7 +10,7 @@ import json
 from pathlib import Path
 
 from slitflow.archive.layout import FORMAT, INDEX, case_file, read_attrs, read_case_file
-from slitflow.errors import UserError
+from slitflow.errors import SlitflowError
 from slitflow.metrics.config import MetricsConfig
 from slitflow.metrics.tables import TABLE_SETTINGS, CaseTables
 
@@ -20,7 +20,7 @@ _FLAG = {"n_intervals": "--intervals", "window_up_D": "--window-up",
          "gauge_half_length_D": "(gauge_half_length_D)", "front_band_D": "(front_band_D)"}
 
 
-class ArchiveError(UserError):
+class ArchiveError(SlitflowError):
     """An archive folder that cannot be read or does not fit the request."""
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from slitflow.errors import UserError
+from slitflow.errors import SlitflowError
 from slitflow.study.load import list_presets, load_study
 from slitflow.study.toml_out import study_to_toml
 
@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"{name:8s} {desc}")
         return 0
     if args.study is None and not args.preset:
-        raise UserError("prepare: give a study file or --preset NAME "
+        raise SlitflowError("prepare: give a study file or --preset NAME "
                         "(see --list-presets)")
     study = load_study(args.study, args.preset)
     if args.show:

@@ -105,9 +105,9 @@ def table(sts: list[dict]) -> str:
 def run(args: argparse.Namespace) -> int:
     watch = getattr(args, "watch", None)
     if watch is not None and not watch > 0:
-        from slitflow.errors import UserError
+        from slitflow.errors import SlitflowError
 
-        raise UserError(f"--watch must be a positive number of seconds, not {watch}")
+        raise SlitflowError(f"--watch must be a positive number of seconds, not {watch}")
     while True:
         sts = rows(args.study_dir)
         if args.json:

@@ -9,8 +9,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from slitflow.errors import SlitflowError
 
-class SlitflowIOError(Exception):
+
+class SlitflowIOError(SlitflowError):
     """Base class for every error of :mod:`slitflow.io` (one clear line, no traceback needed)."""
 
 

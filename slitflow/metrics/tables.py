@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from slitflow import liggghts
+from slitflow.errors import SlitflowError
 from slitflow.metrics import core
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 
@@ -36,7 +37,7 @@ REQUIRED = (("case", "id"), ("case", "slope"), ("case", "slit_width"), ("case", 
             ("derived", "timestep"), ("derived", "gauge_x"), ("derived", "barrier"))
 
 
-class CaseReadError(Exception):
+class CaseReadError(SlitflowError):
     """A case whose inputs cannot be used at all; the message is the one-line reason and
     ``state`` what metrics.csv shows for it (``missing`` or ``invalid``)."""
 

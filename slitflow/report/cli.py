@@ -10,7 +10,7 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from slitflow.errors import UserError
+from slitflow.errors import SlitflowError
 from slitflow.metrics.config import MetricsConfig
 from slitflow.study.manifest import load_manifest
 
@@ -68,9 +68,9 @@ def config_from_args(args) -> MetricsConfig:
         kw["clog_requires_arch"] = False
     cfg = dataclasses.replace(MetricsConfig(), **kw)
     if cfg.n_intervals < 1:
-        raise UserError("--intervals must be at least 1")
+        raise SlitflowError("--intervals must be at least 1")
     if not 0 < cfg.confidence < 1:
-        raise UserError("--confidence must be between 0 and 1")
+        raise SlitflowError("--confidence must be between 0 and 1")
     return cfg
 
 

@@ -27,7 +27,7 @@ from pathlib import Path
 
 from slitflow import liggghts
 from slitflow.case import DECK, RESUME_DECK
-from slitflow.errors import UserError
+from slitflow.errors import SlitflowError
 from slitflow.folders import CaseFolder, FolderError, rerun_refusal
 from slitflow.runner import resume
 from slitflow.runner.status import new_status, now, read_status, write_status
@@ -337,7 +337,7 @@ def main_args(args: argparse.Namespace) -> int:
     try:
         st = run_case(args.case_dir, np=args.np, timeout=args.timeout, stop=stop,
                       fresh=args.fresh)
-    except UserError as exc:
+    except SlitflowError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(f"{st['id']}: {st['state']} ({st['reason']})"

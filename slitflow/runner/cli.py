@@ -10,7 +10,7 @@ import threading
 from pathlib import Path
 
 from slitflow import liggghts
-from slitflow.errors import UserError
+from slitflow.errors import SlitflowError
 from slitflow.runner import case_runner, slurm
 from slitflow.runner.local import StudyLock, archived_cases, plan, run_pool, select_cases
 from slitflow.runner.progress import Progress, hms, say
@@ -61,22 +61,22 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.backend == "slurm":
         if args.archive is not None:
-            raise UserError("--archive works with the local backend; with Slurm select the "
+            raise SlitflowError("--archive works with the local backend; with Slurm select the "
                             "missing cases with --case")
         return slurm.run_args(args)  # takes the study lock itself
     study_dir = args.study_dir
     study = load_manifest(study_dir)
     if args.np < 1:
-        raise UserError("--np must be at least 1")
+        raise SlitflowError("--np must be at least 1")
     if args.jobs is not None and args.jobs < 1:
-        raise UserError("--jobs must be at least 1")
+        raise SlitflowError("--jobs must be at least 1")
     if liggghts.binary() is None:
-        raise UserError("liggghts not found: install the Debian package 'liggghts' "
+        raise SlitflowError("liggghts not found: install the Debian package 'liggghts' "
                         f"(or set ${liggghts.BINARY_ENV})")
     jobs = args.jobs or max(1, cores() // args.np)
     cases = select_cases(study, args.case, args.filter)
     if not cases:
-        raise UserError("no case matches the selection")
+        raise SlitflowError("no case matches the selection")
     archived = archived_cases(args.archive)
     with StudyLock(study_dir):
         todo, skipped = plan(study_dir, cases, args.retry_failed, args.force, archived)

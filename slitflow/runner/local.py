@@ -19,7 +19,7 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from slitflow.errors import UserError
+from slitflow.errors import SlitflowError
 from slitflow.folders import rerun_refusal
 from slitflow.runner.case_runner import run_case
 from slitflow.runner.status import read_status
@@ -44,8 +44,9 @@ class StudyLock:
         except BlockingIOError:
             pid = os.read(fd, 64).decode(errors="replace").strip() or "?"
             os.close(fd)
-            raise UserError(f"{self.path.parent}: another `slitflow run` (pid {pid}) is running "
-                            f"this study; wait for it or stop it (lock {self.path})") from None
+            raise SlitflowError(f"{self.path.parent}: another `slitflow run` (pid {pid}) is "
+                                f"running this study; wait for it or stop it (lock {self.path})"
+                                ) from None
         os.ftruncate(fd, 0)
         os.write(fd, f"{os.getpid()}\n".encode())
         self.fd = fd
@@ -62,7 +63,7 @@ class StudyLock:
 def _match(case: dict, key: str, want: str) -> bool:
     field = ALIASES.get(key.lower(), key)
     if field not in case:
-        raise UserError(f"--filter {key}: unknown key; use one of "
+        raise SlitflowError(f"--filter {key}: unknown key; use one of "
                         f"{', '.join(sorted(set(case) - {'dir', 'input_hash'}))} or theta, Sr")
     have = case[field]
     if isinstance(have, bool):
@@ -71,7 +72,7 @@ def _match(case: dict, key: str, want: str) -> bool:
         try:
             return abs(float(have) - float(want)) <= 1e-9 * max(1.0, abs(float(have)))
         except ValueError:
-            raise UserError(f"--filter {key}={want}: not a number") from None
+            raise SlitflowError(f"--filter {key}={want}: not a number") from None
     return str(have) == want
 
 
@@ -81,12 +82,12 @@ def select_cases(study: dict, ids: list[str] | None, filters: list[str] | None) 
         known = {c["id"] for c in cases}
         unknown = [i for i in ids if i not in known]
         if unknown:
-            raise UserError(f"--case {', '.join(unknown)}: no such case "
+            raise SlitflowError(f"--case {', '.join(unknown)}: no such case "
                             f"(known: {', '.join(sorted(known))})")
         cases = [c for c in cases if c["id"] in ids]
     for f in filters or []:
         if "=" not in f:
-            raise UserError(f"--filter {f}: expected KEY=VALUE, e.g. theta=30")
+            raise SlitflowError(f"--filter {f}: expected KEY=VALUE, e.g. theta=30")
         key, want = f.split("=", 1)
         cases = [c for c in cases if _match(c, key.strip(), want.strip())]
     return cases

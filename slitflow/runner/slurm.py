@@ -31,7 +31,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from slitflow.errors import UserError
+from slitflow.errors import SlitflowError
 from slitflow.runner.local import StudyLock, plan, select_cases
 from slitflow.runner.status import atomic_write_text, now, read_status
 from slitflow.study.manifest import load_manifest
@@ -56,7 +56,7 @@ KILLED = {"TIMEOUT": "timeout", "CANCELLED": "cancelled", "NODE_FAIL": "node_fai
 def _tool(name: str) -> str:
     exe = shutil.which(name)
     if exe is None:
-        raise UserError(f"Slurm is not installed: {name} not found on PATH")
+        raise SlitflowError(f"Slurm is not installed: {name} not found on PATH")
     return exe
 
 
@@ -65,19 +65,19 @@ def _slurm(*cmd: str, timeout: float = 60) -> subprocess.CompletedProcess:
         return subprocess.run([_tool(cmd[0]), *cmd[1:]], capture_output=True, text=True,
                               timeout=timeout, stdin=subprocess.DEVNULL)
     except subprocess.TimeoutExpired:
-        raise UserError(f"{cmd[0]} did not answer within {timeout:g} s: is slurmctld "
+        raise SlitflowError(f"{cmd[0]} did not answer within {timeout:g} s: is slurmctld "
                         f"reachable?") from None
 
 
 def check_partition(partition: str) -> None:
-    """UserError unless ``partition`` exists on the cluster (asked with ``sinfo``)."""
+    """SlitflowError unless ``partition`` exists on the cluster (asked with ``sinfo``)."""
     res = _slurm("sinfo", "-h", "-o", "%P")
     if res.returncode != 0:
-        raise UserError(f"sinfo failed: {res.stderr.strip() or res.stdout.strip()} "
+        raise SlitflowError(f"sinfo failed: {res.stderr.strip() or res.stdout.strip()} "
                         f"(is slurmctld running and SLURM_CONF right?)")
     known = [p.rstrip("*") for p in res.stdout.split()]
     if partition not in known:
-        raise UserError(f"Slurm partition '{partition}' does not exist "
+        raise SlitflowError(f"Slurm partition '{partition}' does not exist "
                         f"(partitions: {', '.join(known) or 'none'})")
 
 
@@ -101,7 +101,7 @@ def _write_jobs(study_dir: Path, jobs: list[dict]) -> None:
 
 def _sbatch_line(arg: str) -> str:
     if not arg.startswith("-") or any(ch in arg for ch in "\n\r#"):
-        raise UserError(f"--sbatch-arg {arg!r}: expected one sbatch option such as "
+        raise SlitflowError(f"--sbatch-arg {arg!r}: expected one sbatch option such as "
                         f"--mem=4G or --account=proj (no newline or '#')")
     return f"#SBATCH {arg}"
 
@@ -135,7 +135,7 @@ def render_script(study_dir: Path, n: int, cases: list[dict], *, partition: str 
     ]
     for p in (str(study_dir), str(sdir)):
         if any(ch.isspace() for ch in p):
-            raise UserError(f"{p}: Slurm's #SBATCH lines cannot hold a path with spaces; "
+            raise SlitflowError(f"{p}: Slurm's #SBATCH lines cannot hold a path with spaces; "
                             f"move the study to a path without them")
     if partition:
         head.append(_sbatch_line(f"--partition={partition}"))
@@ -344,11 +344,11 @@ def submit(study_dir: Path, *, cases: list[str] | None = None,
     study_dir = Path(study_dir).resolve()
     study = load_manifest(study_dir)
     if np < 1:
-        raise UserError("--np must be at least 1")
+        raise SlitflowError("--np must be at least 1")
     if max_parallel is not None and max_parallel < 1:
-        raise UserError("--max-parallel must be at least 1")
+        raise SlitflowError("--max-parallel must be at least 1")
     if time is not None and not _TIME.match(time):
-        raise UserError(f"--time {time}: expected minutes, MM:SS, HH:MM:SS, D-HH or "
+        raise SlitflowError(f"--time {time}: expected minutes, MM:SS, HH:MM:SS, D-HH or "
                         f"D-HH:MM:SS")
     for a in sbatch_args:
         _sbatch_line(a)
@@ -359,7 +359,7 @@ def submit(study_dir: Path, *, cases: list[str] | None = None,
         check_partition(partition)
     selected = select_cases(study, cases, filters)
     if not selected:
-        raise UserError("no case matches the selection")
+        raise SlitflowError("no case matches the selection")
     with StudyLock(study_dir):  # not while a local `slitflow run` works on the study
         return _submit(study_dir, study, selected, partition=partition, time=time, np=np,
                        max_parallel=max_parallel, sbatch_args=sbatch_args,
@@ -413,11 +413,11 @@ def _submit(study_dir: Path, study: dict, selected: list[dict], *, partition, ti
         return record
     res = _slurm(*cmd)
     if res.returncode != 0:
-        raise UserError(f"sbatch refused {script}: "
+        raise SlitflowError(f"sbatch refused {script}: "
                         f"{(res.stderr or res.stdout).strip().splitlines()[-1:] or '?'}")
     job_id = res.stdout.strip().split(";")[0]
     if not job_id.isdigit():
-        raise UserError(f"sbatch printed no job id: {res.stdout.strip()!r}")
+        raise SlitflowError(f"sbatch printed no job id: {res.stdout.strip()!r}")
     record["job_id"] = job_id
     _write_jobs(study_dir, jobs + [{k: v for k, v in record.items() if k != "skipped"}])
     record["message"] = (f"submitted job array {job_id} ({len(todo)} task(s)): {script}")
@@ -431,14 +431,14 @@ def cancel(study_dir: Path, cases: list[str] | None = None) -> list[str]:
     load_manifest(study_dir)
     jobs = [j for j in read_jobs(study_dir) if j.get("job_id")]
     if not jobs:
-        raise UserError(f"{study_dir}: no Slurm job recorded for this study "
+        raise SlitflowError(f"{study_dir}: no Slurm job recorded for this study "
                         f"(slurm/{JOBS}); a local `slitflow run` is stopped with Ctrl-C")
     _tool("scancel")
     q = query(study_dir)
     if cases:
         unknown = [c for c in cases if not any(fnmatch.fnmatchcase(i, c) for i in q)]
         if unknown:
-            raise UserError(f"--case {', '.join(unknown)}: not submitted to Slurm")
+            raise SlitflowError(f"--case {', '.join(unknown)}: not submitted to Slurm")
     targets = [v["job"] for cid, v in q.items() if v["slurm_state"] in ACTIVE
                and (not cases or any(fnmatch.fnmatchcase(cid, c) for c in cases))]
     if not targets:
@@ -448,7 +448,7 @@ def cancel(study_dir: Path, cases: list[str] | None = None) -> list[str]:
     else:  # whole arrays: also catches tasks squeue has not split out of a pending array yet
         res = _slurm("scancel", *sorted({t.split("_")[0] for t in targets}))
     if res.returncode != 0:
-        raise UserError(f"scancel failed: {res.stderr.strip()}")
+        raise SlitflowError(f"scancel failed: {res.stderr.strip()}")
     return targets
 
 
@@ -534,7 +534,7 @@ def main(argv: list[str] | None = None) -> int:
         done = cancel(args.study_dir, args.case)
         print(f"cancelled {len(done)} task(s)" + (f": {' '.join(done)}" if done else ""))
         return 0
-    except UserError as exc:
+    except SlitflowError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

@@ -15,6 +15,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from slitflow.errors import SlitflowError
 from slitflow.study.schema import BY_PATH, SECTIONS, Field, defaults
 
 PRESET_PACKAGE = "slitflow.study.presets"
@@ -22,13 +23,16 @@ _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]{0,63}$")
 MAX_PACKING_FRACTION = math.pi / 6.0  # simple cubic lattice, the packing slitflow builds
 
 
-class StudyError(Exception):
+class StudyError(SlitflowError):
     """A study that cannot be used; ``problems`` holds one line per problem."""
 
     def __init__(self, problems: list[str], source: str = "study"):
         self.problems = problems
         self.source = source
         super().__init__("\n".join(f"{source}: {p}" for p in problems))
+
+    def lines(self) -> list[str]:
+        return [f"{self.source}: {p}" for p in self.problems]
 
 
 def list_presets() -> dict[str, str]:

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from slitflow.deck import render, trusted
+from slitflow.errors import SlitflowError
 from slitflow.verify.scenario import Scenario
 
 LIGGGHTS = os.environ.get("SLITFLOW_LIGGGHTS", "liggghts")
@@ -24,7 +25,7 @@ DUMP = "traj.dump"
 WALLDUMP = "wall.dump"
 
 
-class LiggghtsError(RuntimeError):
+class LiggghtsError(SlitflowError, RuntimeError):
     """LIGGGHTS failed; the message carries the tail of its output."""
 
 

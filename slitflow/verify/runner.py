@@ -10,7 +10,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from slitflow.errors import UserError
+from slitflow.errors import SlitflowError
 from slitflow.verify.benchmarks import BENCHMARKS, Benchmark, Result
 from slitflow.verify.liggghts_runner import run_liggghts
 from slitflow.verify.scenario import run_kernel
@@ -35,7 +35,7 @@ def select(only: list[str] | None) -> list[Benchmark]:
         return list(BENCHMARKS.values())
     unknown = [n for n in only if n not in BENCHMARKS]
     if unknown:
-        raise UserError(f"verify --only: unknown benchmark(s) {', '.join(unknown)}; "
+        raise SlitflowError(f"verify --only: unknown benchmark(s) {', '.join(unknown)}; "
                         f"known: {', '.join(sorted(BENCHMARKS))}")
     return [BENCHMARKS[n] for n in only]
 
