@@ -41,3 +41,8 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], object],
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:
     """:func:`atomic_write` of ``text`` (UTF-8)."""
     atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
+
+
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """:func:`atomic_write` of ``data``."""
+    atomic_write(path, lambda p: p.write_bytes(data))

@@ -6,7 +6,7 @@ import meshio
 import numpy as np
 import pytest
 
-from slitflow.barrier import Barrier, barrier_mesh, measured_slit_widths, write_stl
+from slitflow.prepare.barrier import Barrier, barrier_mesh, measured_slit_widths, write_stl
 
 
 @pytest.mark.parametrize("count,spacing,width", [(1, 0.0, 0.1), (1, 0.0, 0.35), (2, 0.5, 0.2),

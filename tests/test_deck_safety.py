@@ -6,9 +6,8 @@ import math
 
 import pytest
 
-from slitflow import deck
 from slitflow.cli import main
-from slitflow.prepare import prepare
+from slitflow.prepare import deck, prepare
 from slitflow.study.load import resolve
 
 

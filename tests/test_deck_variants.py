@@ -7,8 +7,8 @@ import re
 import numpy as np
 import pytest
 
-from slitflow.check import check_case
 from slitflow.prepare import prepare
+from slitflow.prepare.check import check_case
 from slitflow.study.load import resolve
 
 STEPS = 400

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from slitflow.packing import block_positions
+from slitflow.prepare.packing import block_positions
 from slitflow.study.load import resolve
 
 

@@ -15,8 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from slitflow import deck, liggghts
-from slitflow.case import render_context
+from slitflow import liggghts
+from slitflow.prepare import deck
+from slitflow.prepare.case import render_context
 from slitflow.study.derive import contact_times
 from slitflow.study.load import resolve
 
@@ -58,7 +59,7 @@ def measured_restitution(tmp_path: Path, study_text: str, wall: bool, factor: fl
 
 
 def _dummy_barrier():
-    from slitflow.barrier import Barrier
+    from slitflow.prepare.barrier import Barrier
 
     return Barrier(x=1.0, width=1.0, height=1.0)
 

@@ -146,7 +146,7 @@ def test_run_case_np2_splits_along_y(smoke_copy, has_liggghts):
     if shutil.which("mpirun") is None:
         pytest.fail("mpirun missing: install openmpi-bin")
     # MPI ranks spin while waiting: keep this short so that a loaded CI machine copes
-    from slitflow.check import shortened_deck
+    from slitflow.prepare.check import shortened_deck
     deck = smoke_copy / "theta40_Sr4" / "in.slitflow"
     deck.write_text(shortened_deck(deck.read_text(), 1000))
     res = slitflow_cli("run-case", str(smoke_copy / "theta40_Sr4"), "--np", "2", timeout=300)

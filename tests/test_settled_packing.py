@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from slitflow.case import build_case
-from slitflow.check import check_case
 from slitflow.metrics.core import first_arrival
-from slitflow.packing import block_positions, footprint, poured_positions
+from slitflow.prepare.case import build_case
+from slitflow.prepare.check import check_case
+from slitflow.prepare.packing import block_positions, footprint, poured_positions
 from slitflow.study.load import StudyError, resolve
 from slitflow.study.sweep import expand
 from tests.conftest import prepared_study, slitflow_cli

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from slitflow.packing import packing_fraction
+from slitflow.prepare.packing import packing_fraction
 from slitflow.study.load import load_study, resolve
 from slitflow.study.sweep import expand
 

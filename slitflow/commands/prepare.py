@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {cf.case_id:24s} theta={c['slope']:<5g} S={c['slit_width']:<7.4g}m "
               f"dt={d['timestep']:.3g}s steps={d['steps']['end']:<8d} {state}")
     if args.check and not args.dry_run:
-        from slitflow.check import check_case
+        from slitflow.prepare.check import check_case
 
         failed = 0
         for cf in result.cases:

@@ -2,7 +2,7 @@
 
 The kernel does not re-derive stiffnesses or damping from the study inputs: it interprets the
 ``fix property/global`` tables and ``pair_style gran`` words produced by
-:func:`slitflow.contact.contact_settings` exactly as LIGGGHTS 3.8 does (``MODEL_PARAMS``
+:func:`slitflow.prepare.contact.contact_settings` exactly as LIGGGHTS 3.8 does (``MODEL_PARAMS``
 ``createYeff``/``createGeff``/``createBetaEff``, the ``hooke/stiffness`` tables). A wrong value in
 those tables therefore shows up as a disagreement with theory in ``slitflow verify``, while the
 kernel and LIGGGHTS still agree with each other.
@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass, replace
 
 from slitflow import physics
-from slitflow.contact import ContactSettings
+from slitflow.prepare.contact import ContactSettings
 
 
 @dataclass(frozen=True)

@@ -26,9 +26,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 from slitflow import liggghts
-from slitflow.case import DECK, RESUME_DECK
 from slitflow.errors import SlitflowError
 from slitflow.folders import CaseFolder, FolderError, rerun_refusal
+from slitflow.prepare.case import DECK, RESUME_DECK
 from slitflow.runner import resume
 from slitflow.runner.status import new_status, now, read_status, write_status
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 from slitflow import physics
-from slitflow.contact import ContactInput
+from slitflow.prepare.contact import ContactInput
 
 GRAVITY = 9.81  # m/s2
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from slitflow import physics
-from slitflow.contact import ContactInput
+from slitflow.prepare.contact import ContactInput
 from slitflow.verify import analysis, theory
 from slitflow.verify.compare import Row
 from slitflow.verify.scenario import Atom, Scenario, run_kernel

@@ -1,7 +1,7 @@
 """Render a :class:`~slitflow.verify.scenario.Scenario` into a LIGGGHTS deck and run it.
 
 The deck (``templates/verify/benchmark.j2``) includes ``templates/partials/contact.j2``, the
-partial every study deck uses, with :func:`slitflow.contact.contact_settings` output, so the
+partial every study deck uses, with :func:`slitflow.prepare.contact.contact_settings` output, so the
 law verified is the law the studies run. The trajectory comes back from a full-precision
 ``dump custom`` (``%.17g``); with a floor, a second dump carries the floor's force on each sphere
 (``store_force yes``, the per-atom property ``force_floor``) as ``fwall``.
@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from slitflow.deck import render, trusted
 from slitflow.errors import SlitflowError
+from slitflow.prepare.deck import render, trusted
 from slitflow.verify.scenario import Scenario
 
 LIGGGHTS = os.environ.get("SLITFLOW_LIGGGHTS", "liggghts")

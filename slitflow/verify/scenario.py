@@ -1,9 +1,10 @@
 """One benchmark set-up, runnable on LIGGGHTS and on the reference kernel alike.
 
-A :class:`Scenario` holds the contact inputs (a :class:`slitflow.contact.ContactInput`, the
-study code path), the spheres, whether there is a floor (the plane z = 0, atom type 2), gravity
-and the time step. :func:`run_kernel` turns the same :func:`slitflow.contact.contact_settings`
-tables LIGGGHTS receives into kernel laws, so both codes see identical numbers.
+A :class:`Scenario` holds the contact inputs (a
+:class:`slitflow.prepare.contact.ContactInput`, the study code path), the spheres, whether there
+is a floor (the plane z = 0, atom type 2), gravity and the time step. :func:`run_kernel` turns
+the same :func:`slitflow.prepare.contact.contact_settings` tables LIGGGHTS receives into kernel
+laws, so both codes see identical numbers.
 """
 
 from __future__ import annotations
@@ -13,8 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from slitflow import physics
-from slitflow.contact import ContactInput, contact_settings
 from slitflow.kernel import Plane, Simulation, law_from_settings
+from slitflow.prepare.contact import ContactInput, contact_settings
 
 
 @dataclass(frozen=True)

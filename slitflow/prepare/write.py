@@ -10,14 +10,14 @@ inputs changed is refused unless ``force``.
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from slitflow import __version__
-from slitflow.case import CaseFiles, build_case, json_bytes
+from slitflow.atomic import atomic_write_bytes
+from slitflow.prepare.case import CaseFiles, build_case, json_bytes
 from slitflow.study.load import StudyError
 from slitflow.study.sweep import expand
 from slitflow.study.toml_out import study_to_toml
@@ -33,19 +33,6 @@ class PrepareResult:
     unchanged: list[str] = field(default_factory=list)
     replaced: list[str] = field(default_factory=list)
     cases: list[CaseFiles] = field(default_factory=list)
-
-
-def atomic_write(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _existing_hash(case_dir: Path) -> str | None:
@@ -93,8 +80,8 @@ def prepare(study: dict, out: Path, force: bool = False, dry_run: bool = False) 
         if cf.case_id in result.unchanged:
             continue
         _write_case(out, cf)
-    atomic_write(out / STUDY_TOML, study_to_toml(study).encode())
-    atomic_write(out / STUDY_JSON, json_bytes(study_manifest(study, cases)))
+    atomic_write_bytes(out / STUDY_TOML, study_to_toml(study).encode())
+    atomic_write_bytes(out / STUDY_JSON, json_bytes(study_manifest(study, cases)))
     return result
 
 

@@ -19,10 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from slitflow import __version__, deck, physics
-from slitflow.barrier import Barrier, barrier_mesh, plane_mesh, write_stl
-from slitflow.contact import contact_settings
-from slitflow.packing import (
+from slitflow import __version__, physics
+from slitflow.prepare import deck
+from slitflow.prepare.barrier import Barrier, barrier_mesh, plane_mesh, write_stl
+from slitflow.prepare.contact import contact_settings
+from slitflow.prepare.packing import (
     block_positions,
     footprint,
     packing_fraction,
@@ -164,8 +165,8 @@ def _settle_section(case: dict, plan: dict | None, dt: float, gravity_vector: li
 def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
                    settle: dict | None = None) -> dict:
     """Everything the deck templates reference. Numbers stay numbers; the only strings are
-    fixed file names and the contact-model words assembled by :mod:`slitflow.contact`.
-    ``settle`` is the settled packing's plan (:func:`slitflow.packing.settle_plan`); the
+    fixed file names and the contact-model words assembled by :mod:`slitflow.prepare.contact`.
+    ``settle`` is the settled packing's plan (:func:`slitflow.prepare.packing.settle_plan`); the
     resume deck is rendered without it, because a case resumes only after its gate opened."""
     g, run, out = case["geometry"], case["run"], case["output"]
     theta = math.radians(case["case"]["slope"])

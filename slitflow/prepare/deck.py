@@ -34,7 +34,7 @@ def templates_dir() -> Path:
     env = os.environ.get(TEMPLATE_ENV)
     if env:
         return Path(env)
-    return Path(__file__).resolve().parent / "templates"
+    return Path(__file__).resolve().parent.parent / "templates"
 
 
 def num(value: Any) -> str:
