@@ -28,7 +28,7 @@ from pathlib import Path
 import h5py
 import pytest
 
-from slitflow.io.cli import main as convert_main
+from slitflow.cli import main as slitflow_main
 
 pytestmark = [pytest.mark.liggghts]
 
@@ -144,7 +144,7 @@ def source_counts(files: list[str]) -> list[int]:
 def convert(files: list[str], fmt: str, out: Path) -> tuple[int, str]:
     buf_out, buf_err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(buf_out), contextlib.redirect_stderr(buf_err):
-        rc = convert_main(["convert", *files, "--to", fmt, "--out", str(out)])
+        rc = slitflow_main(["convert", *files, "--to", fmt, "--out", str(out)])
     return rc, (buf_out.getvalue() + buf_err.getvalue()).strip()
 
 

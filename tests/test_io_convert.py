@@ -1,4 +1,4 @@
-"""``python -m slitflow.io convert`` (the ``slitflow convert`` subcommand) on real dumps."""
+"""The ``slitflow convert`` subcommand on real dumps."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 import h5py
 import pytest
 
-from slitflow.io.cli import output_stem
+from slitflow.cli.convert import output_stem
 from tests import io_fixtures
 
 liggghts_case = io_fixtures.liggghts_case  # the session fixture (real LIGGGHTS run)
@@ -18,7 +18,7 @@ pytestmark = pytest.mark.liggghts
 
 
 def convert(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "slitflow.io", "convert", *args], cwd=cwd,
+    return subprocess.run([sys.executable, "-m", "slitflow.cli", "convert", *args], cwd=cwd,
                           capture_output=True, text=True, timeout=300)
 
 

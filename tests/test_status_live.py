@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from slitflow.commands.status import rows
+from slitflow.cli.status import rows
 from tests.conftest import prepared_study, slitflow_cli
 
 pytestmark = [pytest.mark.liggghts]

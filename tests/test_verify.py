@@ -8,9 +8,9 @@ import shutil
 
 import pytest
 
+from slitflow.cli.verify import run
 from slitflow.verify import compare
 from slitflow.verify.benchmarks import BENCHMARKS
-from slitflow.verify.cli import run
 from slitflow.verify.liggghts_runner import deck_text, liggghts_available
 from slitflow.verify.runner import run_benchmark
 

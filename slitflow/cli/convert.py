@@ -1,10 +1,9 @@
 """``slitflow convert DUMP... --to h5|pvd [--out DIR] [--timestep DT]``.
 
-The lead CLI (``slitflow/cli.py``) wires this in with :func:`add_parser`; ``python -m
-slitflow.io convert ...`` runs it too. A frame that cannot be read (a truncated or edited copy)
-is skipped with one ``skipped: FILE:LINE: reason`` line on stderr and the others are converted
-(exit 0); ``--strict`` makes it an error instead. Errors are one line on stderr and exit code 2,
-never a traceback, and never a half-written output (the writers stage and rename).
+A frame that cannot be read (a truncated or edited copy) is skipped with one
+``skipped: FILE:LINE: reason`` line on stderr and the others are converted (exit 0);
+``--strict`` makes it an error instead. Errors are one line on stderr and exit code 2, never a
+traceback, and never a half-written output (the writers stage and rename).
 """
 
 from __future__ import annotations
@@ -97,11 +96,3 @@ def _remove_new(out: Path, before: set[Path] | None) -> None:
             shutil.rmtree(p, ignore_errors=True)
         else:
             p.unlink(missing_ok=True)
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m slitflow.io")
-    sub = parser.add_subparsers(dest="command", required=True)
-    add_parser(sub)
-    args = parser.parse_args(argv)
-    return args.func(args)

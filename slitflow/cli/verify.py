@@ -58,10 +58,3 @@ def run(args) -> int:
     print(compare.to_markdown(rows))
     print(f"wrote {csv_path}, {md_path}" + "".join(f", {p}" for p in made))
     return 0 if all(r.passed for r in rows) else 1
-
-
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="slitflow")
-    add_parser(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(["verify", *(argv or [])])
-    return args.func(args)

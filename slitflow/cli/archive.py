@@ -9,8 +9,8 @@ import argparse
 import dataclasses
 from pathlib import Path
 
+from slitflow.cli.report import FLAGS as REPORT_FLAGS
 from slitflow.metrics.config import MetricsConfig
-from slitflow.report.cli import FLAGS as REPORT_FLAGS
 
 #: The report's flags that fix the geometry of the stored tables (same names and meaning).
 FLAGS = {k: REPORT_FLAGS[k] for k in ("--intervals", "--window-up", "--window-down",

@@ -1,7 +1,9 @@
-"""The ``slitflow`` command: one thin entry point; each subcommand lives in its own module.
+"""The ``slitflow`` command: the one place for the command line of every stage.
 
-A subcommand module provides ``add_parser(subparsers)`` (which sets ``func`` on its parser) and a
-``run(args) -> int``. Every error slitflow raises derives from
+Each subcommand is a module of this package (``prepare``, ``run``, ``status``, ``report``,
+``archive``, ``convert``, ``verify``, ``cancel``); the stages themselves hold no argument
+parsing. A subcommand module provides ``add_parser(subparsers)`` (which sets ``func`` on its
+parser) and a ``run(args) -> int``. Every error slitflow raises derives from
 :class:`slitflow.errors.SlitflowError`; it is printed one line per problem and exits with code 2,
 never as a traceback.
 """
@@ -20,17 +22,17 @@ from slitflow.errors import SlitflowError
 # `slitflow --help` and `slitflow status` start in a fraction of a second. ``None`` as help:
 # a hidden subcommand its module registers along with another one.
 COMMANDS: dict[str, tuple[str, str | None]] = {
-    "prepare": ("slitflow.commands.prepare", "write one LIGGGHTS case folder per case of a study"),
-    "run": ("slitflow.runner.cli", "run the cases of a prepared study with LIGGGHTS"),
-    "run-case": ("slitflow.runner.cli", None),
-    "status": ("slitflow.commands.status", "show the run state of every case of a study"),
-    "report": ("slitflow.report.cli", "metrics, figures and report.md/html of a run study"),
-    "archive": ("slitflow.archive.cli", "a compact, self-describing copy of a study's results"),
-    "convert": ("slitflow.io.cli", "convert LIGGGHTS text dumps to HDF5 or a ParaView time "
+    "prepare": ("slitflow.cli.prepare", "write one LIGGGHTS case folder per case of a study"),
+    "run": ("slitflow.cli.run", "run the cases of a prepared study with LIGGGHTS"),
+    "run-case": ("slitflow.cli.run", None),
+    "status": ("slitflow.cli.status", "show the run state of every case of a study"),
+    "report": ("slitflow.cli.report", "metrics, figures and report.md/html of a run study"),
+    "archive": ("slitflow.cli.archive", "a compact, self-describing copy of a study's results"),
+    "convert": ("slitflow.cli.convert", "convert LIGGGHTS text dumps to HDF5 or a ParaView time "
                                    "series"),
-    "verify": ("slitflow.verify.cli", "check LIGGGHTS' contact laws against the kernel and "
+    "verify": ("slitflow.cli.verify", "check LIGGGHTS' contact laws against the kernel and "
                                       "theory"),
-    "cancel": ("slitflow.runner.cancel_cli", "cancel a study's queued and running Slurm tasks"),
+    "cancel": ("slitflow.cli.cancel", "cancel a study's queued and running Slurm tasks"),
 }
 
 
