@@ -1,8 +1,11 @@
-"""The built wheel works on its own: the deck templates and presets travel inside it.
+"""``pip install .`` (not editable) into a fresh venv works on its own: the deck templates and
+presets travel inside the wheel, and the ``slitflow`` command it installs prepares, runs and
+reports the smoke preset from a folder outside the repository.
 
-The wheel is built with pip (non-editable), installed into a private folder and put first on
-the import path of a process started outside the repository, which then prepares, runs and
-reports the smoke preset.
+The fresh venv gets the third-party dependencies through a ``.pth`` line naming the test venv's
+site-packages (only the build backend is fetched), but not its editable slitflow: a path listed in a
+``.pth`` file is put on ``sys.path`` without running the ``.pth`` files inside it, which is where
+the editable install's import hook lives.
 """
 
 from __future__ import annotations
@@ -10,6 +13,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
 
 import pytest
@@ -18,29 +22,31 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.mark.liggghts
-def test_wheel_prepares_runs_and_reports_outside_the_repository(tmp_path, has_liggghts):
-    wheels, target, work = tmp_path / "wheels", tmp_path / "site", tmp_path / "work"
+@pytest.mark.slow
+def test_pip_install_into_a_fresh_venv_prepares_runs_and_reports(tmp_path, has_liggghts):
+    venv, work = tmp_path / "venv", tmp_path / "work"
     work.mkdir()
-    pip = [sys.executable, "-m", "pip", "-q", "--disable-pip-version-check"]
-    subprocess.run(pip + ["wheel", "--no-deps", "-w", str(wheels), str(ROOT)], check=True,
-                   timeout=600, stdin=subprocess.DEVNULL)
-    wheel = next(wheels.glob("slitflow-*.whl"))
-    subprocess.run(pip + ["install", "--no-deps", "--target", str(target), str(wheel)],
-                   check=True, timeout=300, stdin=subprocess.DEVNULL)
-    env = dict(os.environ, PYTHONPATH=str(target))
-    env.pop("SLITFLOW_TEMPLATES", None)
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True,
+                   timeout=120, stdin=subprocess.DEVNULL)
+    py = venv / "bin" / "python"
+    site = subprocess.run([py, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
+                          check=True, capture_output=True, text=True).stdout.strip()
+    Path(site, "_deps.pth").write_text(sysconfig.get_path("purelib") + "\n")
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("PYTHONPATH", "SLITFLOW_TEMPLATES", "VIRTUAL_ENV")}
+    subprocess.run([py, "-m", "pip", "-q", "--disable-pip-version-check", "install",
+                    "--no-deps", str(ROOT)],
+                   check=True, timeout=600, cwd=work, env=env, stdin=subprocess.DEVNULL)
+    slitflow = venv / "bin" / "slitflow"
+    assert slitflow.is_file()
 
-    def cli(*args):
-        return subprocess.run([sys.executable, "-m", "slitflow.cli", *args], cwd=work, env=env,
-                              capture_output=True, text=True, timeout=600,
-                              stdin=subprocess.DEVNULL)
-
-    where = subprocess.run([sys.executable, "-c", "import slitflow; print(slitflow.__file__)"],
+    where = subprocess.run([py, "-c", "import slitflow; print(slitflow.__file__)"],
                            cwd=work, env=env, capture_output=True, text=True, check=True)
-    assert where.stdout.strip().startswith(str(target)), where.stdout
+    assert where.stdout.strip().startswith(site), where.stdout
     for args in (("prepare", "--preset", "smoke", "--out", "smoke"), ("run", "smoke", "--quiet"),
                  ("report", "smoke", "--no-vtk")):
-        res = cli(*args)
+        res = subprocess.run([slitflow, *args], cwd=work, env=env, capture_output=True,
+                             text=True, timeout=600, stdin=subprocess.DEVNULL)
         assert res.returncode == 0, (args, res.stdout[-1000:], res.stderr[-1000:])
     assert "theta40_Sr4" in (work / "smoke" / "metrics.csv").read_text()
     assert (work / "smoke" / "theta40_Sr4" / "in.slitflow").read_text().startswith("# slitflow")
