@@ -32,6 +32,7 @@ from slitflow.archive.layout import (
 )
 from slitflow.archive.read import ArchiveError, read_index
 from slitflow.atomic import atomic_write
+from slitflow.folders import CASE_FILES, CaseFolder, load_manifest
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.tables import (
     CaseReadError,
@@ -41,11 +42,10 @@ from slitflow.metrics.tables import (
     read_state,
     table_config,
 )
-from slitflow.study.manifest import load_manifest
 
 #: Files of a case folder whose change means the archived copy is stale.
-SOURCES = ("case.json", "status.json", "log.liggghts", "out.txt", "post/series.txt",
-           "post/passed_particles.txt")
+SOURCES = tuple(CASE_FILES[k] for k in ("case_json", "status", "liggghts_log", "out", "series",
+                                         "passed_particles"))
 
 
 @dataclass
@@ -72,7 +72,7 @@ def _atomic_text(path: Path, text: str) -> None:
 def fingerprint(case_dir: Path, settings: dict, precision: str) -> dict:
     """Size and mtime of every source file, plus the settings the tables depend on."""
     files = {}
-    paths = [case_dir / s for s in SOURCES] + sorted((case_dir / "post").glob("particles_*.dump"))
+    paths = [case_dir / s for s in SOURCES] + CaseFolder(case_dir).dumps()
     for p in paths:
         try:
             st = p.stat()

@@ -11,8 +11,8 @@ import dataclasses
 from pathlib import Path
 
 from slitflow.errors import SlitflowError
+from slitflow.folders import load_manifest
 from slitflow.metrics.config import MetricsConfig
-from slitflow.study.manifest import load_manifest
 
 #: CLI flag -> (config field, help). Types come from the dataclass defaults.
 FLAGS = {

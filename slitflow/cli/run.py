@@ -11,10 +11,10 @@ from pathlib import Path
 
 from slitflow import liggghts
 from slitflow.errors import SlitflowError
+from slitflow.folders import load_manifest
 from slitflow.runner import case_runner, slurm
 from slitflow.runner.local import StudyLock, archived_cases, plan, run_pool, select_cases
 from slitflow.runner.progress import Progress, hms, say
-from slitflow.study.manifest import load_manifest
 
 
 def cores() -> int:

@@ -14,9 +14,8 @@ import sys
 import time
 from pathlib import Path
 
-from slitflow.folders import CaseFolder
+from slitflow.folders import CaseFolder, StudyFolder, load_manifest
 from slitflow.runner.progress import hms
-from slitflow.study.manifest import load_manifest
 
 ENDED = ("done", "failed", "unknown")
 
@@ -153,7 +152,7 @@ def _runner_active(study_dir: Path) -> bool:
     import os
 
     try:
-        fd = os.open(Path(study_dir) / ".slitflow-run.lock", os.O_RDONLY)
+        fd = os.open(StudyFolder(study_dir).file("run_lock"), os.O_RDONLY)
     except OSError:
         return False
     try:

@@ -15,11 +15,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from slitflow.folders import load_manifest
 from slitflow.metrics import core
 from slitflow.metrics.case import COLUMNS, CaseResult, failed_result, metrics_from_tables
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.tables import CaseReadError, read_case_folder
-from slitflow.study.manifest import load_manifest
 
 GROUP = ["slope", "slit_over_r", "closed", "model", "rolling"]
 #: Metrics averaged over replicates.

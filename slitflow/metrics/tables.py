@@ -14,7 +14,6 @@ force threshold, windows) is applied in stage (b).
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,6 +23,7 @@ import pandas as pd
 
 from slitflow import liggghts
 from slitflow.errors import SlitflowError
+from slitflow.folders import CaseFolder, FolderError, read_json_object
 from slitflow.metrics import core
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 
@@ -120,13 +120,15 @@ def check_case_json(cj, where: str = "case.json") -> dict:
 
 
 def read_case_json(case_dir: Path) -> dict:
-    path = Path(case_dir) / "case.json"
+    """``case.json`` with the fields stage (b) reads; :class:`CaseReadError` (``missing`` when
+    there is no folder or file) otherwise."""
+    folder = CaseFolder(case_dir)
+    if not folder.case_json_path.is_file() and not folder.case_json_path.is_dir():
+        raise CaseReadError("case folder or case.json missing", "missing")
     try:
-        cj = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise CaseReadError("case folder or case.json missing", "missing") from None
-    except (OSError, ValueError) as exc:
-        raise CaseReadError(f"case.json unreadable: {exc}") from None
+        cj = read_json_object(folder.case_json_path, "case.json")
+    except FolderError as exc:
+        raise CaseReadError(f"case.json unreadable: {exc.reason}") from None
     return check_case_json(cj)
 
 
@@ -134,18 +136,14 @@ def read_state(case_dir: Path) -> tuple[str, str | None, dict | None, str | None
     """(state, reason, status.json, flag). Without a usable ``status.json`` (a bare
     ``liggghts`` run, or a corrupt file, which is flagged) the state comes from the deck's
     ``SLITFLOW_HALT`` line in ``log.liggghts``/``out.txt``; else ``pending``."""
-    path = Path(case_dir) / "status.json"
-    flag = None
-    if path.exists():
-        try:
-            st = json.loads(path.read_text())
-            if not isinstance(st, dict) or "state" not in st:
-                raise ValueError("no 'state' field")
-            return str(st.get("state")), st.get("reason"), st, None
-        except (OSError, ValueError) as exc:
-            flag = f"status.json unreadable ({exc}); state taken from the LIGGGHTS log"
-    for name in ("log.liggghts", "out.txt"):
-        halt = liggghts.halt_line(liggghts.read_text(Path(case_dir) / name))
+    folder = CaseFolder(case_dir)
+    read = folder.read_status()
+    if read.status is not None:
+        return str(read.status["state"]), read.status.get("reason"), read.status, None
+    flag = None if read.problem is None else \
+        f"status.json unreadable ({read.problem}); state taken from the LIGGGHTS log"
+    for key in ("liggghts_log", "out"):
+        halt = liggghts.halt_line(liggghts.read_text(folder.file(key)))
         if halt:
             return "done", halt["reason"], None, flag
     return "pending", None, None, flag
@@ -181,7 +179,7 @@ def frame_tables(case_dir: Path, cj: dict, cfg: MetricsConfig, flags: list[str]
     geom, diameter = case_geometry(cj)
     dt, gauge_x = float(d["timestep"]), float(d["gauge_x"])
     try:
-        reader = iter_frames(str(Path(case_dir) / "post" / "particles_*.dump"),
+        reader = iter_frames(str(CaseFolder(case_dir).file("dump")),
                              on_error="ignore")
     except FileNotFoundError:
         return FrameTable.empty(n), None
@@ -242,12 +240,12 @@ def read_case_folder(case_dir: str | Path, cfg: MetricsConfig = DEFAULT) -> Case
                    config=table_config(cfg))
     if state != "done":
         return t
-    post = case_dir / "post"
-    if not (post / "series.txt").exists():
+    folder = CaseFolder(case_dir)
+    if not folder.series_path.exists():
         t.flags.append("no post/series.txt")
     else:
         try:
-            t.series = read_series(post / "series.txt", on_error="ignore")
+            t.series = read_series(folder.series_path, on_error="ignore")
         except Exception as exc:  # one unreadable series must not stop the report
             t.flags.append(f"series unreadable: {exc}")
         else:
@@ -258,9 +256,9 @@ def read_case_folder(case_dir: str | Path, cfg: MetricsConfig = DEFAULT) -> Case
             if missing:
                 t.flags.append(f"series unreadable: no column(s) {' '.join(sorted(missing))}")
                 t.series = None
-    if (post / "passed_particles.txt").exists():
+    if folder.passed_path.exists():
         try:
-            t.passed = read_passed(post / "passed_particles.txt", on_error="ignore")
+            t.passed = read_passed(folder.passed_path, on_error="ignore")
         except Exception as exc:
             t.flags.append(f"passed_particles.txt unreadable: {exc}")
     if t.series is not None:

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from slitflow import __version__, physics
+from slitflow.folders.case import CASE_FILES
 from slitflow.prepare import deck
 from slitflow.prepare.barrier import Barrier, barrier_mesh, plane_mesh, write_stl
 from slitflow.prepare.contact import contact_settings
@@ -33,21 +34,13 @@ from slitflow.prepare.packing import (
 )
 from slitflow.study.derive import GRAVITY, contact_input, contact_times, steps, timestep
 
-DECK = "in.slitflow"
-RESUME_DECK = "in.resume"
-FILES = {
-    "data": "particles.data",
-    "barrier": "meshes/barrier.stl",
-    "gauge": "meshes/gauge.stl",
-    "sink": "meshes/sink.stl",
-    "dump": "post/particles_*.dump",
-    "series": "post/series.txt",
-    "passed_particles": "post/passed_particles.txt",
-    "restart": "restart/restart_*.bin",
-    "final_restart": "restart/final.bin",
-    "restart_book": "restart/book.txt",
-}
-SETTLE_FILE = "post/settle.txt"  # settled packing: the block as measured when the gate opens
+DECK = CASE_FILES["deck"]
+RESUME_DECK = CASE_FILES["resume_deck"]
+#: The files the deck reads and writes, as the templates and case.json name them.
+FILES = {k: CASE_FILES[k] for k in ("data", "barrier", "gauge", "sink", "dump", "series",
+                                    "passed_particles", "restart", "final_restart",
+                                    "restart_book")}
+SETTLE_FILE = CASE_FILES["settle"]  # settled packing: the block as measured when the gate opens
 
 
 @dataclass

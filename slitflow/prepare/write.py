@@ -9,7 +9,6 @@ inputs changed is refused unless ``force``.
 
 from __future__ import annotations
 
-import json
 import shutil
 import tempfile
 from dataclasses import dataclass, field
@@ -17,13 +16,14 @@ from pathlib import Path
 
 from slitflow import __version__
 from slitflow.atomic import atomic_write_bytes
+from slitflow.folders import STUDY_FILES, CaseFolder, FolderError, read_json_object
 from slitflow.prepare.case import CaseFiles, build_case, json_bytes
 from slitflow.study.load import StudyError
 from slitflow.study.sweep import expand
 from slitflow.study.toml_out import study_to_toml
 
-STUDY_JSON = "study.json"
-STUDY_TOML = "study.toml"
+STUDY_JSON = STUDY_FILES["study_json"]
+STUDY_TOML = STUDY_FILES["study_toml"]
 
 
 @dataclass
@@ -36,10 +36,12 @@ class PrepareResult:
 
 
 def _existing_hash(case_dir: Path) -> str | None:
+    """The input hash of the case already in ``case_dir``, or None if it has no readable one."""
     try:
-        return json.loads((case_dir / "case.json").read_text())["input_hash"]
-    except (OSError, ValueError, KeyError):
+        value = read_json_object(CaseFolder(case_dir).case_json_path, "case.json")["input_hash"]
+    except (FolderError, KeyError):
         return None
+    return value if isinstance(value, str) else None
 
 
 def study_manifest(study: dict, cases: list[CaseFiles]) -> dict:

@@ -19,10 +19,10 @@ import numpy as np
 import pandas as pd
 
 from slitflow.atomic import atomic_write
+from slitflow.folders import load_manifest
 from slitflow.metrics.case import CaseResult
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.study import compute_study, replicate_summary
-from slitflow.study.manifest import load_manifest
 
 #: Columns shown in report.md (all of them are in metrics.csv).
 TABLE = [("case", "case"), ("slope", "θ [°]"), ("slit_over_r", "S/r"), ("t0", "t0 [s]"),

@@ -32,9 +32,9 @@ import sys
 from pathlib import Path
 
 from slitflow.errors import SlitflowError
+from slitflow.folders import load_manifest
 from slitflow.runner.local import StudyLock, plan, select_cases
 from slitflow.runner.status import atomic_write_text, now, read_status
-from slitflow.study.manifest import load_manifest
 
 SUBDIR = "slurm"
 JOBS = "jobs.json"

@@ -1,10 +1,10 @@
-"""Reading a case folder's ``case.json`` and ``status.json`` with one error policy.
+"""A case folder: the one place that knows its layout and reads its ``case.json`` and
+``status.json``.
 
-Why one module: a study folder lives for days on shared disks, where files get truncated,
-half-copied, edited by hand or deleted. Every command (``run``, ``status``, ``report``, the Slurm
-backend) must then say the same thing about the same damage -- one line naming the file and what
-is wrong -- instead of a traceback from one and a silent default from another. The loaders here
-either return the parsed content or raise :class:`FolderError` with that line.
+Every module that touches a case folder (prepare, the runner and its resume logic, metrics,
+archive, report, status) takes the file names from :class:`CaseFolder` (``docs/case-folder.md``
+is the same table in words), and the loaders either return the parsed content or raise
+:class:`~slitflow.folders.files.FolderError` with a one-line message.
 
 The other rule lives here too: a case whose ``status.json`` cannot be read but whose outputs
 exist must not be run again from scratch without ``--force``, so nothing finished is thrown
@@ -13,60 +13,42 @@ away because one small file broke (:func:`rerun_refusal`).
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from slitflow.errors import SlitflowError
+from slitflow.folders.files import FolderError, read_json_object
 
-__all__ = ["FolderError", "CaseFolder", "StatusRead", "read_json_object", "has_finished_outputs",
-           "rerun_refusal", "STATES"]
+__all__ = ["CASE_FILES", "CaseFolder", "StatusRead", "has_finished_outputs", "rerun_refusal",
+           "STATES"]
 
 STATES = ("pending", "running", "done", "failed")
-_MAX_JSON = 64 << 20  # no case.json or status.json is anywhere near this; refuse bigger files
 
-
-class FolderError(SlitflowError):
-    """A file of a study or case folder is missing or unreadable.
-
-    ``path`` is the file, ``reason`` what is wrong with it (short, no location); ``str()`` is
-    the one line ``PATH: reason`` every command prints.
-    """
-
-    def __init__(self, path: str | Path, reason: str) -> None:
-        self.path, self.reason = str(path), reason
-        super().__init__(f"{self.path}: {reason}")
-
-
-def read_json_object(path: str | Path, what: str = "file") -> dict:
-    """A JSON object from ``path``; :class:`FolderError` if missing, empty, truncated, not
-    UTF-8, not JSON, or not an object."""
-    path = Path(path)
-    try:
-        if path.stat().st_size > _MAX_JSON:
-            raise FolderError(path, f"{what} is larger than {_MAX_JSON >> 20} MB")
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise FolderError(path, f"{what} is missing") from None
-    except IsADirectoryError:
-        raise FolderError(path, f"{what} is a folder, not a file") from None
-    except OSError as exc:
-        raise FolderError(path, f"cannot read {what} ({exc.strerror or exc})") from None
-    if not raw.strip():
-        raise FolderError(path, f"{what} is empty")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise FolderError(path, f"{what} is not UTF-8 text (byte {exc.start})") from None
-    try:
-        data = json.loads(text)
-    except ValueError as exc:
-        raise FolderError(path, f"{what} is not valid JSON (truncated or edited?): "
-                                f"{getattr(exc, 'msg', exc)} at line {getattr(exc, 'lineno', '?')}"
-                          ) from None
-    if not isinstance(data, dict):
-        raise FolderError(path, f"{what} holds a JSON {type(data).__name__}, not an object")
-    return data
+#: Every file of a case folder, relative to it: what ``prepare`` writes (decks, packing,
+#: meshes), what the deck writes (``post/``, ``restart/``), what the runner and the report add.
+CASE_FILES = {
+    "deck": "in.slitflow",
+    "resume_deck": "in.resume",
+    "case_json": "case.json",
+    "status": "status.json",
+    "data": "particles.data",
+    "barrier": "meshes/barrier.stl",
+    "gauge": "meshes/gauge.stl",
+    "sink": "meshes/sink.stl",
+    "dump": "post/particles_*.dump",
+    "series": "post/series.txt",
+    "passed_particles": "post/passed_particles.txt",
+    "settle": "post/settle.txt",
+    "restart": "restart/restart_*.bin",
+    "final_restart": "restart/final.bin",
+    "restart_book": "restart/book.txt",
+    "liggghts_log": "log.liggghts",
+    "run_log": "run.log",
+    "out": "out.txt",
+    "case_h5": "case.h5",
+    "paraview": "paraview",
+}
+#: The folders a run writes into.
+OUTPUT_DIRS = ("post", "restart")
 
 
 def _need(path: Path, data: dict, key: str, types: tuple[type, ...], what: str) -> object:
@@ -98,18 +80,65 @@ class StatusRead:
 
 
 class CaseFolder:
-    """One case folder (``docs/case-folder.md``) and typed loaders for its small files."""
+    """One case folder (``docs/case-folder.md``): the path of each of its files, and typed
+    loaders for its small files.
+
+    ``folder.file("series")`` is the path of any file named in :data:`CASE_FILES`; the common
+    ones are properties as well.
+    """
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
 
+    def __repr__(self) -> str:
+        return f"CaseFolder({str(self.path)!r})"
+
+    def __fspath__(self) -> str:
+        return str(self.path)
+
+    @property
+    def case_id(self) -> str:
+        return self.path.name
+
+    def file(self, key: str) -> Path:
+        """The path of the file ``key`` of :data:`CASE_FILES` (a glob for dumps and restarts)."""
+        return self.path / CASE_FILES[key]
+
     @property
     def case_json_path(self) -> Path:
-        return self.path / "case.json"
+        return self.file("case_json")
 
     @property
     def status_path(self) -> Path:
-        return self.path / "status.json"
+        return self.file("status")
+
+    @property
+    def series_path(self) -> Path:
+        return self.file("series")
+
+    @property
+    def passed_path(self) -> Path:
+        return self.file("passed_particles")
+
+    @property
+    def restart_book_path(self) -> Path:
+        return self.file("restart_book")
+
+    @property
+    def final_restart_path(self) -> Path:
+        return self.file("final_restart")
+
+    def dumps(self) -> list[Path]:
+        """The frame dumps a run wrote, in file-name order."""
+        return sorted(self.path.glob(CASE_FILES["dump"]))
+
+    def restarts(self) -> list[Path]:
+        """The periodic restart files (not ``final.bin``)."""
+        return sorted(self.path.glob(CASE_FILES["restart"]))
+
+    def logs(self) -> list[Path]:
+        """LIGGGHTS' logs (``log.liggghts`` and the ones kept from earlier attempts)."""
+        return sorted(self.path.glob(CASE_FILES["liggghts_log"] + "*"))
 
     def case_json(self) -> dict:
         """``case.json`` with the fields the runner relies on checked for type."""
@@ -160,11 +189,11 @@ class CaseFolder:
     def outputs(self) -> list[Path]:
         """Files a run wrote (dumps, series, passed grains, restart files, LIGGGHTS logs)."""
         found = []
-        for sub in ("post", "restart"):
+        for sub in OUTPUT_DIRS:
             d = self.path / sub
             if d.is_dir():
                 found += [p for p in sorted(d.rglob("*")) if p.is_file()]
-        found += sorted(self.path.glob("log.liggghts*")) + sorted(self.path.glob("run.log"))
+        found += self.logs() + sorted(self.path.glob(CASE_FILES["run_log"]))
         return [p for p in found if _size(p) > 0]
 
 
