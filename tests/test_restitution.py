@@ -20,6 +20,7 @@ from slitflow.prepare import deck
 from slitflow.prepare.case import render_context
 from slitflow.study.derive import contact_times
 from slitflow.study.load import resolve
+from slitflow.study.sweep import expand
 
 DECKS = Path(__file__).parent / "decks"
 
@@ -33,7 +34,8 @@ def measured_restitution(tmp_path: Path, study_text: str, wall: bool, factor: fl
     restitution, the input one and the rendered context's contact record.
     """
     study = resolve(study_text)
-    study["case"] = {"id": "impact", "slope": 0.0, "slit_width": 0.0}
+    study["case"] = dict(expand(study)[0]["case"], id="impact", slope=0.0, slit_width=0.0,
+                         slit_over_r=0.0, closed=True)
     times = contact_times(study, study["contact"]["model"], 0.0)
     tc = min(times["particle_particle"], times["particle_wall"])
     dt = tc / factor

@@ -33,6 +33,7 @@ from slitflow.prepare.packing import (
     write_data_file,
 )
 from slitflow.study.derive import GRAVITY, contact_input, contact_times, steps, timestep
+from slitflow.study.typed import Case
 
 DECK = CASE_FILES["deck"]
 RESUME_DECK = CASE_FILES["resume_deck"]
@@ -62,11 +63,22 @@ class CaseFiles:
         return h.hexdigest()
 
 
-def make_barrier(case: dict) -> Barrier:
-    g, b, c = case["geometry"], case["barrier"], case["case"]
-    return Barrier(x=g["barrier_x"], width=g["width"], height=g["height"],
-                   thickness=g["barrier_thickness"], slit_width=c["slit_width"],
-                   slit_count=b["slit_count"], slit_spacing=b["slit_spacing"])
+def make_barrier(case: dict | Case) -> Barrier:
+    c = _typed(case)
+    g, b = c.geometry, c.barrier
+    return Barrier(x=g.barrier_x, width=g.width, height=g.height,
+                   thickness=g.barrier_thickness, slit_width=c.case.slit_width,
+                   slit_count=b.slit_count, slit_spacing=b.slit_spacing)
+
+
+def _typed(case: dict | Case) -> Case:
+    return case if isinstance(case, Case) else Case.from_dict(case)
+
+
+def gauge_x(c: Case) -> float:
+    """x of the counting plane: ``gauge_offset`` downstream of the barrier's downstream face."""
+    g = c.geometry
+    return g.barrier_x + g.barrier_thickness + g.gauge_offset
 
 
 def _stl_bytes(points: np.ndarray, tris: np.ndarray) -> bytes:
@@ -76,21 +88,21 @@ def _stl_bytes(points: np.ndarray, tris: np.ndarray) -> bytes:
         return p.read_bytes()
 
 
-def _positions(case: dict) -> np.ndarray:
+def _positions(case: dict, c: Case) -> np.ndarray:
     """Initial grain centres: the lattice block, or the column poured for settling."""
-    if case["particles"]["packing"] == "settled":
-        return poured_positions(case, case["case"]["seed"])
-    return block_positions(case, case["case"]["seed"])
+    if c.particles.packing == "settled":
+        return poured_positions(case, c.case.seed)
+    return block_positions(case, c.case.seed)
 
 
-def _data_bytes(case: dict, pos: np.ndarray) -> bytes:
-    g, p = case["geometry"], case["particles"]
-    top = g["height"] if g["lid"] else 3.0 * g["height"]
-    if p["packing"] == "settled":  # the poured column may stand above the lid until it settles
-        top = max(top, float(pos[:, 2].max()) + 1.5 * p["diameter"])
+def _data_bytes(c: Case, pos: np.ndarray) -> bytes:
+    g, p = c.geometry, c.particles
+    top = g.height if g.lid else 3.0 * g.height
+    if p.packing == "settled":  # the poured column may stand above the lid until it settles
+        top = max(top, float(pos[:, 2].max()) + 1.5 * p.diameter)
     with tempfile.TemporaryDirectory() as tmp:
         f = Path(tmp) / "particles.data"
-        write_data_file(f, pos, p["diameter"], p["density"], (g["length"], g["width"], top))
+        write_data_file(f, pos, p.diameter, p.density, (g.length, g.width, top))
         return f.read_bytes()
 
 
@@ -117,41 +129,42 @@ def barrier_text(b: Barrier) -> str:
     return s + (f", centre spacing {b.slit_spacing:g} m" if n > 1 else "")
 
 
-def _approach_section(case: dict) -> dict:
+def _approach_section(c: Case) -> dict:
     """The approach gauge written into the series: the section the report's default
     ``MetricsConfig`` reads from frames, ``gauge_upstream_D`` D upstream of the barrier and
     ``gauge_half_length_D`` D either side."""
     from slitflow.metrics.config import DEFAULT
 
-    d = case["particles"]["diameter"]
-    xg = case["geometry"]["barrier_x"] - DEFAULT.gauge_upstream_D * d
+    d = c.particles.diameter
+    xg = c.geometry.barrier_x - DEFAULT.gauge_upstream_D * d
     half = DEFAULT.gauge_half_length_D * d
     return {"lo": xg - half, "hi": xg + half, "radius": 0.5 * d}
 
 
-def _settle_section(case: dict, plan: dict | None, dt: float, gravity_vector: list) -> dict | None:
+def _settle_section(case: dict, c: Case, plan: dict | None, dt: float,
+                    gravity_vector: list) -> dict | None:
     """The settle stage of a settled packing (None for the lattice, whose deck has none)."""
     if plan is None:
         return None
-    g, p = case["geometry"], case["particles"]
-    D, theta = p["diameter"], math.radians(case["case"]["slope"])
-    grain_weight = physics.sphere_mass(D, p["density"]) * GRAVITY
-    normal = p["settle_gravity"] == "normal"
+    g, p = c.geometry, c.particles
+    D, theta = p.diameter, math.radians(c.case.slope)
+    grain_weight = physics.sphere_mass(D, p.density) * GRAVITY
+    normal = p.settle_gravity == "normal"
 
     def core(lo: float, hi: float) -> list[float]:  # one D in from the mould's faces
         return [lo + D, hi - D] if hi - lo > 3.0 * D else [lo, hi]
 
     return {
         "gate_x": plan["gate_x"], "rear_x": plan["rear_x"], "side_y": plan["side_y"],
-        "steps": {"min": steps(plan["fall_time"], dt), "max": steps(p["settle_max_time"], dt)},
-        "ke": p["settle_ke"] * p["count"] * grain_weight * D,
+        "steps": {"min": steps(plan["fall_time"], dt), "max": steps(p.settle_max_time, dt)},
+        "ke": p.settle_ke * p.count * grain_weight * D,
         "gravity": GRAVITY * math.cos(theta) if normal else GRAVITY,
         "gravity_vector": [0.0, 0.0, -1.0] if normal else gravity_vector,
         "switch_gravity": normal,
         "radius": 0.5 * D, "diameter": D, "grain_volume": math.pi * D**3 / 6.0,
         "solid_volume": plan["solid_volume"], "area": plan["area"],
         "core": core(*footprint(case)[:2]) + core(*footprint(case)[2:]),
-        "lid": g["height"] if g["lid"] else None,
+        "lid": g.height if g.lid else None,
     }
 
 
@@ -161,31 +174,31 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
     fixed file names and the contact-model words assembled by :mod:`slitflow.prepare.contact`.
     ``settle`` is the settled packing's plan (:func:`slitflow.prepare.packing.settle_plan`); the
     resume deck is rendered without it, because a case resumes only after its gate opened."""
-    g, run, out = case["geometry"], case["run"], case["output"]
-    theta = math.radians(case["case"]["slope"])
+    c = _typed(case)
+    g, run, out = c.geometry, c.run, c.output
+    theta = math.radians(c.case.slope)
     settings = contact_settings(contact_input(case, dt))
     gravity_vector = [math.sin(theta), 0.0, -math.cos(theta)]
-    gauge_x = g["barrier_x"] + g["barrier_thickness"] + g["gauge_offset"]
-    halt_steps = steps(run["halt_time"], dt) if run["halt_time"] > 0 else 0
+    halt_steps = steps(run.halt_time, dt) if run.halt_time > 0 else 0
     return {
         "version": __version__,
         "resume": resume,
-        "case": {"id": case["case"]["id"], "slope": float(case["case"]["slope"])},
+        "case": {"id": c.case.id, "slope": float(c.case.slope)},
         "dt": dt,
         "steps": {
-            "end": steps(run["end_time"], dt),
-            "chunk": steps(run["check_interval"], dt),
+            "end": steps(run.end_time, dt),
+            "chunk": steps(run.check_interval, dt),
             "halt": halt_steps,
-            "dump": steps(out["dump_interval"], dt),
-            "series": steps(out["series_interval"], dt),
-            "thermo": steps(out["thermo_interval"], dt),
-            "restart": steps(out["restart_interval"], dt),
+            "dump": steps(out.dump_interval, dt),
+            "series": steps(out.series_interval, dt),
+            "thermo": steps(out.thermo_interval, dt),
+            "restart": steps(out.restart_interval, dt),
         },
-        "halt": {"ke": run["halt_ke"], "grains": run["halt_grains"]},
-        "approach": _approach_section(case),
+        "halt": {"ke": run.halt_ke, "grains": run.halt_grains},
+        "approach": _approach_section(c),
         "processors": None,
-        "neighbor_skin": run["neighbor_skin"] * case["particles"]["diameter"],
-        "sort_atoms": run["sort_atoms"],
+        "neighbor_skin": run.neighbor_skin * c.particles.diameter,
+        "sort_atoms": run.sort_atoms,
         "gravity": GRAVITY,
         "gravity_vector": gravity_vector,
         "contact": {
@@ -193,44 +206,43 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
             "keywords": deck.trusted(settings.keywords),
             "properties": settings.properties,
         },
-        "walls": {"lid": g["lid"], "length": g["length"], "width": g["width"],
-                  "height": g["height"]},
+        "walls": {"lid": g.lid, "length": g.length, "width": g.width, "height": g.height},
         "barrier": {"reference_point": list(barrier.reference_point())},
         "barrier_text": deck.trusted(barrier_text(barrier).replace(",", "")),
-        "gauge": {"x": gauge_x},
-        "sink": ({"distance": run["delete_distance"]} if run["delete_distance"] > 0 else None),
+        "gauge": {"x": gauge_x(c)},
+        "sink": ({"distance": run.delete_distance} if run.delete_distance > 0 else None),
         # grains deleted by the sink count as "lost" for LIGGGHTS; without a lid grains may
         # overtop and leave the box: neither is an error then (the books are kept by id)
-        "lost": "warn" if (not g["lid"] or run["delete_distance"] > 0) else "error",
+        "lost": "warn" if (not g.lid or run.delete_distance > 0) else "error",
         "files": dict(FILES, settle=SETTLE_FILE),
-        "settle": _settle_section(case, settle, dt, gravity_vector),
+        "settle": _settle_section(case, c, settle, dt, gravity_vector),
         "settings": settings,  # for the manifest; no template renders it
     }
 
 
 def build_case(case: dict) -> CaseFiles:
     """All files of one case folder, in memory."""
-    g = case["geometry"]
+    c = _typed(case)
+    g = c.geometry
     dt, dt_how = timestep(case)
-    barrier = make_barrier(case)
-    cf = CaseFiles(case["case"]["id"])
+    barrier = make_barrier(c)
+    cf = CaseFiles(c.case.id)
     cf.files[FILES["barrier"]] = _stl_bytes(*barrier_mesh(barrier))
-    gauge_x = g["barrier_x"] + g["barrier_thickness"] + g["gauge_offset"]
-    cf.files[FILES["gauge"]] = _stl_bytes(*plane_mesh(gauge_x, g["width"], g["height"]))
-    if case["run"]["delete_distance"] > 0:
-        sink_x = gauge_x + case["run"]["delete_distance"]
-        cf.files[FILES["sink"]] = _stl_bytes(*plane_mesh(sink_x, g["width"], g["height"]))
-    pos = _positions(case)
-    cf.files[FILES["data"]] = _data_bytes(case, pos)
+    cf.files[FILES["gauge"]] = _stl_bytes(*plane_mesh(gauge_x(c), g.width, g.height))
+    if c.run.delete_distance > 0:
+        sink_x = gauge_x(c) + c.run.delete_distance
+        cf.files[FILES["sink"]] = _stl_bytes(*plane_mesh(sink_x, g.width, g.height))
+    pos = _positions(case, c)
+    cf.files[FILES["data"]] = _data_bytes(c, pos)
     plan = None
-    if case["particles"]["packing"] == "settled":
-        plan = settle_plan(case, pos, GRAVITY, case["case"]["slope"])
+    if c.particles.packing == "settled":
+        plan = settle_plan(case, pos, GRAVITY, c.case.slope)
     ctx = render_context(case, dt, barrier, False, plan)
     cf.files[DECK] = deck.render("in.slitflow.j2", ctx).encode()
     cf.files[RESUME_DECK] = deck.render("in.resume.j2",
                                           dict(ctx, resume=True, settle=None)).encode()
     settings = ctx["settings"]
-    times = contact_times(case, case["contact"]["model"], case["case"]["slope"])
+    times = contact_times(case, c.contact.model, c.case.slope)
     hashes = {name: hashlib.sha256(data).hexdigest() for name, data in sorted(cf.files.items())}
     manifest = {
         "id": cf.case_id,
@@ -251,7 +263,7 @@ def build_case(case: dict) -> CaseFiles:
             "barrier": barrier.describe(),
             "gauge_x": ctx["gauge"]["x"],
             "packing_fraction": packing_fraction(case),
-            "released_mass": case["particles"]["count"] * settings.derived["mass"],
+            "released_mass": c.particles.count * settings.derived["mass"],
             "grain_mass": settings.derived["mass"],
         },
         "files": dict(FILES, deck=DECK, resume_deck=RESUME_DECK),

@@ -1,0 +1,145 @@
+"""Typed, frozen views of a resolved study and of one case, generated from the schema.
+
+A resolved study is a nested dict (TOML in, JSON out, hashed for ``case.json``); code that reads
+it as ``study["run"]["delete_distance"]`` fails late and silently on a typo. The classes here
+are built from :data:`slitflow.study.schema.FIELDS` -- one frozen dataclass per section, one
+attribute per field, with the field's unit and meaning in its metadata -- so that
+``Study.from_dict(d).run.delete_distance`` is checked when the view is made, a misspelt
+attribute is an ``AttributeError`` at once, and the public API documents itself
+(``help(slitflow.study.RunSection)``). Lists become tuples, so a view is hashable and cannot be
+changed behind the dict it came from.
+
+>>> from slitflow.study import load_study, Study
+>>> s = Study.from_dict(load_study(preset="paper"))
+>>> s.particles.diameter, s.sweep.slopes[:2]
+(0.1, (10.0, 20.0))
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+from slitflow.study.load import StudyError
+from slitflow.study.schema import FIELDS, SECTIONS, Field
+
+_SCALAR = {"float": float, "int": int, "bool": bool, "str": str, "name": str}
+
+
+def _python_type(f: Field) -> Any:
+    t: Any = tuple[_SCALAR[f.kind[:-1]], ...] if f.kind.endswith("s") else _SCALAR[f.kind]
+    return t | None if f.optional else t
+
+
+def _class_name(section: str) -> str:
+    return section.capitalize() + "Section"
+
+
+def _section_class(section: str) -> type:
+    fields = [f for f in FIELDS if f.section == section]
+    spec = [(f.key, _python_type(f),
+             dataclasses.field(metadata={"unit": f.unit, "doc": f.doc, "path": f.path}))
+            for f in fields]
+    doc = (f"The ``[{section}]`` section of a resolved study; each attribute is the study-file "
+           f"field of the same name (units and meaning in ``docs/study-file.md``).\n\n"
+           + "\n".join(f"- ``{f.key}`` [{f.unit}]: {f.doc}" for f in fields))
+    cls = dataclasses.make_dataclass(_class_name(section), spec, frozen=True,
+                                     namespace={"__doc__": doc})
+    cls.__module__ = __name__
+    return cls
+
+
+SECTION_CLASSES: dict[str, type] = {s: _section_class(s) for s in SECTIONS}
+StudySection = SECTION_CLASSES["study"]
+GeometrySection = SECTION_CLASSES["geometry"]
+BarrierSection = SECTION_CLASSES["barrier"]
+ParticlesSection = SECTION_CLASSES["particles"]
+ContactSection = SECTION_CLASSES["contact"]
+SweepSection = SECTION_CLASSES["sweep"]
+RunSection = SECTION_CLASSES["run"]
+OutputSection = SECTION_CLASSES["output"]
+
+
+@dataclasses.dataclass(frozen=True)
+class CaseSection:
+    """The ``case`` section ``expand`` adds to each case: what varies across the sweep."""
+
+    id: str
+    slope: float  #: channel inclination theta [deg]
+    slit_width: float  #: S [m] (0 for the closed reference)
+    slit_over_r: float  #: S / r [-]
+    closed: bool
+    replicate: int
+    seed: int
+    model: str
+    rolling: str
+
+
+def _freeze(value: Any) -> Any:
+    return tuple(value) if isinstance(value, list) else value
+
+
+def _section(cls: type, data: Any, where: str) -> Any:
+    if not isinstance(data, dict):
+        raise StudyError([f"section [{where}] is missing or not a table"])
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - names)
+    missing = sorted(names - set(data))
+    problems = [f"{where}.{k}: unknown field" for k in unknown] + \
+               [f"{where}.{k}: missing" for k in missing]
+    if problems:
+        raise StudyError(problems)
+    return cls(**{k: _freeze(v) for k, v in data.items()})
+
+
+def _thaw(value: Any) -> Any:
+    return list(value) if isinstance(value, tuple) else value
+
+
+def _as_dict(obj: Any) -> dict:
+    return {f.name: _thaw(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+
+
+@dataclasses.dataclass(frozen=True)
+class Study:
+    """A resolved study (every field present, checked), section by section."""
+
+    study: StudySection
+    geometry: GeometrySection
+    barrier: BarrierSection
+    particles: ParticlesSection
+    contact: ContactSection
+    sweep: SweepSection
+    run: RunSection
+    output: OutputSection
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Study:
+        """The typed view of a resolved study dict (``load_study``); :class:`StudyError` names
+        any section or field that is missing or not in the schema."""
+        extra = sorted(set(data) - set(SECTIONS) - {"case"})
+        if extra:
+            raise StudyError([f"[{k}]: unknown section" for k in extra])
+        return cls(**{s: _section(SECTION_CLASSES[s], data.get(s), s) for s in SECTIONS})
+
+    def to_dict(self) -> dict:
+        """The plain nested dict again (lists for tuples), as ``load_study`` returns it."""
+        return {s: _as_dict(getattr(self, s)) for s in SECTIONS}
+
+
+@dataclasses.dataclass(frozen=True)
+class Case(Study):
+    """One case of a study (an item of ``expand``): the study's sections plus ``case``."""
+
+    case: CaseSection = None  # type: ignore[assignment]
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Case:
+        base = Study.from_dict(data)
+        case = _section(CaseSection, data.get("case"), "case")
+        return cls(**{s: getattr(base, s) for s in SECTIONS}, case=case)
+
+    def to_dict(self) -> dict:
+        out = super().to_dict()
+        out["case"] = _as_dict(self.case)
+        return out
