@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from slitflow.study.load import lattice_sites
+from slitflow.study.derive import lattice_sites
 
 
 def block_positions(study: dict, seed: int) -> np.ndarray:

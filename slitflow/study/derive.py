@@ -1,4 +1,5 @@
-"""Quantities derived from a resolved study or case: contact input, contact times, timestep.
+"""Quantities derived from a resolved study or case: outlet widths, lattice sites, contact
+input, contact times, timestep.
 
 The timestep is chosen from the *damped* contact duration of the stiffest contact the case can
 have (particle-particle has half the effective mass of particle-wall, so it is the shorter):
@@ -18,6 +19,23 @@ from slitflow import physics
 from slitflow.prepare.contact import ContactInput
 
 GRAVITY = 9.81  # m/s2
+
+
+def slit_widths(study: dict) -> list[float]:
+    """Outlet widths S [m] of the sweep, whichever unit the file used."""
+    sw = study["sweep"]
+    if sw["slit_width"] is not None:
+        return list(sw["slit_width"])
+    r = 0.5 * study["particles"]["diameter"]
+    return [s * r for s in sw["slit_over_r"]]
+
+
+def lattice_sites(study: dict) -> tuple[int, int, int]:
+    """Sites of the cubic lattice of spacing >= D that fills the released block."""
+    g, D = study["geometry"], study["particles"]["diameter"]
+    eps = 1e-9
+    return (int(g["block_length"] / D + eps), int(g["block_width"] / D + eps),
+            int(g["block_height"] / D + eps))
 
 
 def contact_input(study: dict, dt: float | None = None) -> ContactInput:

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from slitflow.errors import SlitflowError
+from slitflow.study.derive import lattice_sites, slit_widths, stable_timestep_limit
 from slitflow.study.schema import BY_PATH, SECTIONS, Field, defaults
 
 PRESET_PACKAGE = "slitflow.study.presets"
@@ -169,15 +170,6 @@ def resolve(user_text: str | None = None, preset: str | None = None,
     return study
 
 
-def slit_widths(study: dict) -> list[float]:
-    """Outlet widths S [m] of the sweep, whichever unit the file used."""
-    sw = study["sweep"]
-    if sw["slit_width"] is not None:
-        return list(sw["slit_width"])
-    r = 0.5 * study["particles"]["diameter"]
-    return [s * r for s in sw["slit_over_r"]]
-
-
 def consistency_problems(study: dict) -> list[str]:
     """Checks that involve several fields: the geometry must be buildable and physical."""
     g, b, p, sw, run, out = (study[k] for k in
@@ -238,7 +230,6 @@ def consistency_problems(study: dict) -> list[str]:
                             f"{g['width']} m")
             break
     if run["timestep"] is not None:
-        from slitflow.study.derive import stable_timestep_limit  # local: avoids a cycle
 
         limit = stable_timestep_limit(study)
         if run["timestep"] > limit:
@@ -252,14 +243,6 @@ def consistency_problems(study: dict) -> list[str]:
         problems.append(f"run.check_interval = {run['check_interval']}: must be <= run.end_time "
                         f"{run['end_time']} s")
     return problems
-
-
-def lattice_sites(study: dict) -> tuple[int, int, int]:
-    """Sites of the cubic lattice of spacing >= D that fills the released block."""
-    g, D = study["geometry"], study["particles"]["diameter"]
-    eps = 1e-9
-    return (int(g["block_length"] / D + eps), int(g["block_width"] / D + eps),
-            int(g["block_height"] / D + eps))
 
 
 def load_study(path: str | Path | None = None, preset: str | None = None) -> dict:

@@ -12,7 +12,8 @@ import copy
 import itertools
 from typing import Any
 
-from slitflow.study.load import StudyError, slit_widths
+from slitflow.study.derive import slit_widths
+from slitflow.study.load import StudyError
 
 
 def _g(x: float) -> str:
