@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields
 
+from slitflow.study.derive import APPROACH_GAUGE_HALF_LENGTH_D, APPROACH_GAUGE_UPSTREAM_D
+
 
 @dataclass(frozen=True)
 class MetricsConfig:
@@ -41,12 +43,11 @@ class MetricsConfig:
     clog_tolerance_grains: float = 0.5
     #: Jammed also requires a halted arch at the end (arch height > 0).
     clog_requires_arch: bool = True
-    #: Approach gauge section, upstream of the barrier's face, in grain diameters: far enough
-    #: upstream that a fast front crosses it a few dump frames before impact (10 D = 1 m at
-    #: D = 0.1 m is 0.3 s at 3 m/s, three frames at the demo's 0.1 s dump interval).
-    gauge_upstream_D: float = 10.0
+    #: Approach gauge section, upstream of the barrier's face, in grain diameters (by default
+    #: the section the deck writes into the series: :mod:`slitflow.study.derive`).
+    gauge_upstream_D: float = APPROACH_GAUGE_UPSTREAM_D
     #: Half length (x) of the approach gauge section, in grain diameters.
-    gauge_half_length_D: float = 2.0
+    gauge_half_length_D: float = APPROACH_GAUGE_HALF_LENGTH_D
     #: Band behind the flow front whose mean vx is the front velocity, in grain diameters.
     front_band_D: float = 2.0
     #: Confidence level of the Wilson interval of the clogging probability.

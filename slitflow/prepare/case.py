@@ -32,7 +32,15 @@ from slitflow.prepare.packing import (
     settle_plan,
     write_data_file,
 )
-from slitflow.study.derive import GRAVITY, contact_input, contact_times, steps, timestep
+from slitflow.study.derive import (
+    APPROACH_GAUGE_HALF_LENGTH_D,
+    APPROACH_GAUGE_UPSTREAM_D,
+    GRAVITY,
+    contact_input,
+    contact_times,
+    steps,
+    timestep,
+)
 from slitflow.study.typed import Case
 
 DECK = CASE_FILES["deck"]
@@ -130,14 +138,11 @@ def barrier_text(b: Barrier) -> str:
 
 
 def _approach_section(c: Case) -> dict:
-    """The approach gauge written into the series: the section the report's default
-    ``MetricsConfig`` reads from frames, ``gauge_upstream_D`` D upstream of the barrier and
-    ``gauge_half_length_D`` D either side."""
-    from slitflow.metrics.config import DEFAULT
-
+    """The approach gauge written into the series (:data:`APPROACH_GAUGE_UPSTREAM_D` D upstream
+    of the barrier, :data:`APPROACH_GAUGE_HALF_LENGTH_D` D either side)."""
     d = c.particles.diameter
-    xg = c.geometry.barrier_x - DEFAULT.gauge_upstream_D * d
-    half = DEFAULT.gauge_half_length_D * d
+    xg = c.geometry.barrier_x - APPROACH_GAUGE_UPSTREAM_D * d
+    half = APPROACH_GAUGE_HALF_LENGTH_D * d
     return {"lo": xg - half, "hi": xg + half, "radius": 0.5 * d}
 
 

@@ -20,6 +20,14 @@ from slitflow.prepare.contact import ContactInput
 
 GRAVITY = 9.81  # m/s2
 
+#: The approach gauge section, in grain diameters D: centred ``APPROACH_GAUGE_UPSTREAM_D``
+#: upstream of the barrier's face, ``APPROACH_GAUGE_HALF_LENGTH_D`` long either side. The deck
+#: sums the grains in it into the series, and the report's default gauge is the same section,
+#: far enough upstream that a fast front crosses it a few dump frames before impact (10 D = 1 m
+#: at D = 0.1 m is 0.3 s at 3 m/s).
+APPROACH_GAUGE_UPSTREAM_D = 10.0
+APPROACH_GAUGE_HALF_LENGTH_D = 2.0
+
 
 def slit_widths(study: dict) -> list[float]:
     """Outlet widths S [m] of the sweep, whichever unit the file used."""
