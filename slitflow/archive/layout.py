@@ -34,6 +34,7 @@ import h5py
 import numpy as np
 import pandas as pd
 
+from slitflow.folders import FolderError, parse_json_object
 from slitflow.metrics.tables import (
     CaseReadError,
     CaseTables,
@@ -222,18 +223,21 @@ def read_case_file(path: Path, label: str) -> CaseTables:
         a = h5.attrs
         if a.get("format") != CASE_FORMAT:
             raise CaseReadError(f"archive {label}: not a {CASE_FORMAT} file")
+        if "case_json" not in a:
+            raise CaseReadError(f"archive {label}: case.json unreadable (not stored)")
         try:
-            cj = check_case_json(json.loads(a["case_json"]), f"archive {label}: case.json")
-        except (KeyError, ValueError) as exc:
-            raise CaseReadError(f"archive {label}: case.json unreadable ({exc})") from None
+            cj = parse_json_object(a["case_json"], path, "archived case.json")
+        except FolderError as exc:
+            raise CaseReadError(f"archive {label}: case.json unreadable ({exc.reason})") from None
+        cj = check_case_json(cj, f"archive {label}: case.json")
         flags = json.loads(a.get("flags", "[]"))
         state, reason = str(a.get("state", "pending")), a.get("reason") or None
         status = None
         if a.get("status_json"):
             try:
-                status = json.loads(a["status_json"])
-            except ValueError as exc:
-                flags.append(f"status.json unreadable in the archive ({exc})")
+                status = parse_json_object(a["status_json"], path, "archived status.json")
+            except FolderError as exc:
+                flags.append(f"status.json unreadable in the archive ({exc.reason})")
         t = CaseTables(cj, status, state, reason, flags=flags,
                        config=json.loads(a.get("table_config", "{}")))
         for name in ("series", "passed"):

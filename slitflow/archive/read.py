@@ -6,11 +6,11 @@ parsing dumps; ``slitflow run --archive DIR`` asks which cases are already done 
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from slitflow.archive.layout import FORMAT, INDEX, case_file, read_attrs, read_case_file
 from slitflow.errors import SlitflowError
+from slitflow.folders import FolderError, read_json_object
 from slitflow.metrics.config import MetricsConfig
 from slitflow.metrics.tables import TABLE_SETTINGS, CaseTables
 
@@ -27,12 +27,12 @@ class ArchiveError(SlitflowError):
 def read_index(root: str | Path) -> dict:
     """``archive.json``; :class:`ArchiveError` if it is missing or is not an archive index."""
     path = Path(root) / INDEX
+    if not path.exists():
+        raise ArchiveError(f"{root}: not a slitflow archive (no {INDEX})")
     try:
-        idx = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise ArchiveError(f"{root}: not a slitflow archive (no {INDEX})") from None
-    except (OSError, ValueError) as exc:
-        raise ArchiveError(f"{path}: unreadable ({exc})") from None
+        idx = read_json_object(path, INDEX)
+    except FolderError as exc:
+        raise ArchiveError(str(exc)) from None
     if not isinstance(idx, dict) or idx.get("format") != FORMAT or \
             not isinstance(idx.get("cases"), dict):
         raise ArchiveError(f"{path}: not a {FORMAT} index")

@@ -32,7 +32,14 @@ from slitflow.archive.layout import (
 )
 from slitflow.archive.read import ArchiveError, read_index
 from slitflow.atomic import atomic_write
-from slitflow.folders import CASE_FILES, CaseFolder, load_manifest
+from slitflow.folders import (
+    CASE_FILES,
+    STUDY_FILES,
+    CaseFolder,
+    FolderError,
+    load_manifest,
+    read_json_object,
+)
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.tables import (
     CaseReadError,
@@ -109,9 +116,10 @@ def _merged_manifest(out: Path, study: dict) -> dict:
     """The study folder's study.json plus the archived cases it does not list."""
     merged = dict(study)
     try:
-        old = json.loads((out / "study.json").read_text())["cases"]
-    except (OSError, ValueError, KeyError, TypeError):
-        old = []
+        old = read_json_object(out / STUDY_FILES["study_json"], "study.json").get("cases")
+    except FolderError:
+        old = None
+    old = [c for c in old if isinstance(c, dict)] if isinstance(old, list) else []
     ids = {c["id"] for c in study["cases"]}
     merged["cases"] = list(study["cases"]) + [c for c in old if c.get("id") not in ids]
     return merged

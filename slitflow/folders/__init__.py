@@ -15,9 +15,9 @@ from slitflow.folders.case import (
     has_finished_outputs,
     rerun_refusal,
 )
-from slitflow.folders.files import FolderError, read_json_object
+from slitflow.folders.files import FolderError, parse_json_object, read_json_object
 from slitflow.folders.study import STUDY_FILES, StudyFolder, load_manifest
 
 __all__ = ["CASE_FILES", "OUTPUT_DIRS", "STATES", "STUDY_FILES", "CaseFolder", "FolderError",
            "StatusRead", "StudyFolder", "has_finished_outputs", "load_manifest",
-           "read_json_object", "rerun_refusal"]
+           "parse_json_object", "read_json_object", "rerun_refusal"]

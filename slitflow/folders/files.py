@@ -42,6 +42,15 @@ def read_json_object(path: str | Path, what: str = "file") -> dict:
         raise FolderError(path, f"{what} is a folder, not a file") from None
     except OSError as exc:
         raise FolderError(path, f"cannot read {what} ({exc.strerror or exc})") from None
+    return parse_json_object(raw, path, what)
+
+
+def parse_json_object(raw: bytes | str, path: str | Path, what: str = "file") -> dict:
+    """The JSON object in ``raw`` (the content of ``path``, or a copy of it kept elsewhere,
+    such as an archive's attribute); :class:`FolderError` if it is empty, not UTF-8, not JSON,
+    or not an object."""
+    if isinstance(raw, str):
+        raw = raw.encode("utf-8", errors="surrogateescape")
     if not raw.strip():
         raise FolderError(path, f"{what} is empty")
     try:
