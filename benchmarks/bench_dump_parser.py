@@ -16,7 +16,8 @@ What it does:
 
    * ``slitflow.io.iter_frames`` (default threads = up to 2) and with ``threads=1``: every frame
      split into named numpy columns, ``id``/``type`` as int64, errors checked; then again with
-     the pandas backend it falls back to when no C compiler is available.
+     the pandas backend it falls back to when the compiled kernel was not built at install
+     (``slitflow.io.numkernel``).
    * ``pandas.read_csv`` with every advantage: C engine, ``dtype=float64``,
      ``na_filter=False``, ``usecols`` to drop the empty column the trailing space makes, and
      ``skiprows`` = the set of header line numbers, *computed outside the timed region* from the
@@ -29,7 +30,7 @@ What it does:
 4. Prints MB/s and rows/s per reader and the ratios to slitflow, plus the load average (other
    jobs on the machine skew every figure alike).
 
-Goal (issue 4): slitflow faster than both. No timed assertions: this is a benchmark, not a test.
+Goal: slitflow faster than both. No timed assertions: this is a benchmark, not a test.
 """
 
 from __future__ import annotations
@@ -174,10 +175,10 @@ def main(argv: list[str] | None = None) -> int:
             rows += len(fr["x"])
         return rows
 
-    from slitflow.io import _cparse, dump
+    from slitflow.io import dump, numkernel
 
-    kernel = _cparse.kernel() is not None
-    print(f"slitflow backend: {'compiled kernel' if kernel else 'pandas (no C compiler)'}")
+    kernel = numkernel.available()
+    print(f"slitflow backend: {'compiled kernel' if kernel else 'pandas (kernel not built)'}")
     runs = [("slitflow (iter_frames)", None, True), ("slitflow, threads=1", 1, True),
             ("slitflow, pandas backend", None, False)]
     for label, th, use_c in runs:

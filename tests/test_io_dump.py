@@ -25,10 +25,10 @@ STEPS = list(range(0, 22001, 1000))
 @pytest.fixture(autouse=True, params=["c-kernel", "pandas"])
 def backend(request, monkeypatch):
     """Every test runs with the compiled kernel and with the pandas fallback."""
-    from slitflow.io import _cparse
+    from slitflow.io import numkernel
 
-    if request.param == "c-kernel" and _cparse.kernel() is None:
-        pytest.skip("no C compiler: the compiled kernel is unavailable (pandas is used)")
+    if request.param == "c-kernel" and not numkernel.available():
+        pytest.skip("slitflow.io._numkernel is not built (the pandas path is used)")
     monkeypatch.setattr(dump, "USE_C_KERNEL", request.param == "c-kernel")
     return request.param
 

@@ -1,10 +1,10 @@
 """Parsing the numeric block of a text-dump frame (the atom lines), fast and exactly.
 
 Nearly all bytes of a dump are atom lines, so this is where the time goes. The block is handed
-to the compiled kernel of :mod:`slitflow.io._cparse` (or, without a compiler, pandas' C
-tokenizer); the fast result is trusted only if rows and separators match what the header
-promises, otherwise a line-by-line parser either reads the block correctly or names the bad line
-in a :class:`~slitflow.io.errors.DumpFormatError`.
+to the compiled kernel of :mod:`slitflow.io.numkernel` (or, if it was not built at install,
+pandas' C tokenizer); the fast result is trusted only if rows and separators match what the
+header promises, otherwise a line-by-line parser either reads the block correctly or names the
+bad line in a :class:`~slitflow.io.errors.DumpFormatError`.
 """
 
 from __future__ import annotations
@@ -12,13 +12,19 @@ from __future__ import annotations
 import io
 
 import numpy as np
+import pandas as pd
 
-from slitflow.io import _cparse
+from slitflow.io import numkernel
 from slitflow.io.errors import DumpFormatError
 
 __all__ = ["parse_part", "parse_batch", "split_block", "int_indices", "show"]
 
 Cols = list[np.ndarray]  # one 1-D float64 array per dump column
+
+
+#: pandas < 3's default converter is not guaranteed to round correctly; ``round_trip`` is
+#: Python's own. pandas 3 deprecates the option (its default passes the exactness tests).
+_EXACT = {"float_precision": "round_trip"} if int(pd.__version__.split(".")[0]) < 3 else {}
 
 
 def _count(block: bytes, byte: int) -> int:
@@ -36,10 +42,8 @@ def _parse_fast(block: bytes, nrows: int, ncols: int, use_c: bool) -> Cols | Non
     """
     if nrows == 0:
         return [np.empty(0) for _ in range(ncols)]
-    fn = _cparse.kernel() if use_c else None
-    if fn is not None:
-        return _cparse.parse(fn, block, nrows, ncols)[0]  # None: the slow path names the line
-    import pandas as pd
+    if use_c and numkernel.available():
+        return numkernel.parse(block, nrows, ncols)[0]  # None: the slow path names the line
 
     nsp = _count(block, 32)
     trailing = block[-2:-1] == b" "
@@ -48,7 +52,7 @@ def _parse_fast(block: bytes, nrows: int, ncols: int, use_c: bool) -> Cols | Non
     try:
         df = pd.read_csv(
             io.BytesIO(block), sep=" ", header=None, engine="c", dtype=np.float64,
-            na_filter=False, usecols=range(ncols), skip_blank_lines=False,
+            na_filter=False, usecols=range(ncols), skip_blank_lines=False, **_EXACT,
         )
     except (ValueError, pd.errors.ParserError):
         return None

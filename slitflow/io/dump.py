@@ -75,7 +75,7 @@ OnError = Literal["raise", "warn", "ignore"]
 _CHUNK = 16 << 20  # bytes read at a time
 _PART = 4 << 20  # numeric block piece handed to one worker
 _RELEASE = 32 << 20  # give consumed mmap pages back every this many bytes
-#: Use the compiled kernel of :mod:`slitflow.io._cparse` when it can be built (else pandas).
+#: Use the compiled kernel of :mod:`slitflow.io.numkernel` when it is installed (else pandas).
 USE_C_KERNEL = True
 _BATCH = 1 << 20  # small frames are parsed together in jobs of about this size
 _MAX_BATCH = 256
