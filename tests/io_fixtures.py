@@ -2,15 +2,18 @@
 
 Why a real run: the parser must read what LIGGGHTS actually writes (trailing spaces, ``%g``
 numbers, zero-atom frames, shrinking counts as ``fix massflow/mesh ... delete_atoms yes`` removes
-grains), not what we believe it writes. The run takes about 2 s and is shared by all io tests
-(session scope). It produces, in a case-folder layout (docs/case-folder.md):
+grains), not what we believe it writes. Its output is committed as a case folder
+(docs/case-folder.md) in ``tests/data/liggghts_case`` (:data:`DATA_CASE`, made with
+``python -m tests.io_fixtures tests/data/liggghts_case``), so the io tests read it without the
+binary; ``tests/test_io_data.py`` runs the deck again and checks LIGGGHTS still writes exactly
+those bytes. The run (108 grains, 7000 steps, under a second) produces:
 
-* ``post/particles_<step>.dump`` every 1000 steps (contract columns), steps 0..22000; grains are
+* ``post/particles_<step>.dump`` every 1000 steps (contract columns), steps 0..7000; grains are
   deleted at the gauge (the grains that start between barrier and gauge go first); at step
-  20000 all grains but one are deleted and the dump is restricted to ``id > 1``, so steps
-  21000 and 22000 are frames with zero atoms;
+  6000 all grains but one are deleted and the dump is restricted to ``id > 1``, so step 7000 is
+  a frame with zero atoms;
 * ``post/downstream.dump``: one file with many frames, another column order, only grains with
-  ``vx > 0.5`` (``dump_modify thresh``), so the first frame (at rest) holds zero atoms;
+  ``vx > 0.5`` (``dump_modify thresh``), so the first frames (at rest) hold zero atoms;
 * ``post/series.txt`` (``fix print``) and ``post/passed_particles.txt`` (``massflow/mesh file``);
 * ``meshes/barrier.stl``, ``meshes/gauge.stl`` and a ``case.json``.
 """
@@ -25,7 +28,13 @@ from pathlib import Path
 import pytest
 
 LIGGGHTS = shutil.which("liggghts")
+DATA_CASE = Path(__file__).resolve().parent / "data" / "liggghts_case"
 TIMESTEP = 5e-5
+#: The steps of ``post/particles_<step>.dump`` and of the frames of ``post/downstream.dump``.
+STEPS = list(range(0, 7001, 1000))
+#: The files the run writes (the outputs committed in :data:`DATA_CASE`).
+OUTPUTS = [f"post/particles_{s}.dump" for s in STEPS] + [
+    "post/downstream.dump", "post/series.txt", "post/passed_particles.txt"]
 DUMP_COLUMNS = "id type x y z vx vy vz omegax omegay omegaz radius mass".split()
 
 DECK = """\
@@ -75,14 +84,14 @@ variable ke equal ke
 variable na equal atoms
 fix fout all print 100 "$(step) ${{t}} ${{fx}} ${{fy}} ${{fz}} ${{mx}} ${{my}} ${{mz}} ${{pm}} ${{pn}} ${{ke}} ${{na}}" file post/series.txt screen no title "step time fx fy fz mx my mz passed_mass passed_count ke natoms"
 dump d all custom 1000 post/particles_*.dump id type x y z vx vy vz omegax omegay omegaz radius mass
-dump d2 all custom 2000 post/downstream.dump x y z id radius vx vy vz type mass
+dump d2 all custom 1000 post/downstream.dump x y z id radius vx vy vz type mass
 dump_modify d2 thresh vx > 0.5
-run 20000
+run 6000
 group keep id 1
 group rest subtract all keep
 delete_atoms group rest
 dump_modify d thresh id > 1
-run 2000
+run 1000
 """
 
 
@@ -111,9 +120,9 @@ def write_case(root: Path) -> Path:
     (root / "meshes/gauge.stl").write_text(_stl("gauge", _rect_x(1.5, 0, 2.1, 0, 1.35),
                                                 (-1, 0, 0)))
     atoms = []
-    for i in list(range(8)) + [10, 11, 12]:  # 3 layers start between barrier and gauge
-        for j in range(19):
-            for k in range(4):
+    for i in (5, 6, 7, 10, 11, 12):  # 3 layers before the barrier, 3 between barrier and gauge
+        for j in range(7, 13):  # 0.85 <= y <= 1.35: around the slit
+            for k in range(3):
                 x, y, z = 0.15 + 0.1 * i, 0.15 + 0.1 * j, 0.05 + 0.1 * k
                 atoms.append(f"{len(atoms) + 1} 1 0.1 2500 {x:.4f} {y:.4f} {z:.4f}")
     (root / "particles.data").write_text(
@@ -136,8 +145,8 @@ def run_case(root: Path) -> Path:
     """Run LIGGGHTS on the deck written by :func:`write_case` (fails loudly if it does not)."""
     # stdbuf: LIGGGHTS' error->one() aborts MPI without flushing stdout, losing the message
     pre = ["stdbuf", "-o0"] if shutil.which("stdbuf") else []
-    proc = subprocess.run([*pre, LIGGGHTS, "-in", "in.slitflow", "-log", "log.liggghts"], cwd=root,
-                          capture_output=True, text=True, timeout=300)
+    proc = subprocess.run([*pre, LIGGGHTS, "-in", "in.slitflow", "-log", "none"], cwd=root,
+                          capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
     if proc.returncode != 0 or "ERROR" in proc.stdout:
         raise RuntimeError(f"LIGGGHTS failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-2000:]}")
     return root
@@ -147,8 +156,15 @@ _RUN: dict[str, Path] = {}
 
 
 @pytest.fixture(scope="session")
+def data_case() -> Path:
+    """The committed case folder :data:`DATA_CASE` (read-only: copy it before changing it)."""
+    return DATA_CASE
+
+
+@pytest.fixture(scope="session")
 def liggghts_case(tmp_path_factory) -> Path:
-    """Case folder with real LIGGGHTS output (see module docstring). Skips without LIGGGHTS.
+    """Case folder with LIGGGHTS output written now (see module docstring). Skips without
+    LIGGGHTS.
 
     Read-only for tests: copy it before changing anything. Each test module binds this
     fixture under its own name, which pytest treats as separate fixtures, so the run itself is
@@ -159,3 +175,12 @@ def liggghts_case(tmp_path_factory) -> Path:
     if "case" not in _RUN:
         _RUN["case"] = run_case(write_case(tmp_path_factory.mktemp("io_case")))
     return _RUN["case"]
+
+
+if __name__ == "__main__":  # python -m tests.io_fixtures DIR: inputs and outputs of the run
+    import sys
+
+    if LIGGGHTS is None:
+        sys.exit("liggghts binary not found")
+    out = run_case(write_case(Path(sys.argv[1])))
+    print(f"{out}: " + ", ".join(f"{p} {(out / p).stat().st_size} B" for p in OUTPUTS))

@@ -13,8 +13,7 @@ import pytest
 from slitflow.io.cli import output_stem
 from tests import io_fixtures
 
-liggghts_case = io_fixtures.liggghts_case  # the session fixture (real LIGGGHTS run)
-pytestmark = pytest.mark.liggghts
+data_case = io_fixtures.data_case  # the committed LIGGGHTS output (tests/data)
 
 
 def convert(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
@@ -22,29 +21,29 @@ def convert(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=300)
 
 
-def test_glob_to_h5_and_pvd(liggghts_case, tmp_path):
-    glob = str(liggghts_case / "post/particles_*.dump")
+def test_glob_to_h5_and_pvd(data_case, tmp_path):
+    glob = str(data_case / "post/particles_*.dump")
     res = convert(glob, "--to", "h5", "--out", str(tmp_path), "--timestep", "5e-5")
     assert res.returncode == 0, res.stderr
-    assert "23 frames from 23 files" in res.stdout
+    assert "8 frames from 8 files" in res.stdout
     with h5py.File(tmp_path / "particles.h5") as h5:
-        assert h5["frames/step"][...].tolist() == list(range(0, 22001, 1000))
+        assert h5["frames/step"][...].tolist() == io_fixtures.STEPS
         assert h5["frames/time"][2] == pytest.approx(0.1)
-    res = convert(str(liggghts_case / "post/downstream.dump"), "--to", "pvd",
+    res = convert(str(data_case / "post/downstream.dump"), "--to", "pvd",
                   "--out", str(tmp_path / "pv"))
     assert res.returncode == 0, res.stderr
     pvd = (tmp_path / "pv/downstream.pvd").read_text()
-    assert pvd.count("<DataSet") == 12 and 'timestep="22000.0"' in pvd  # no DT: time = step
-    assert len(list((tmp_path / "pv/downstream").glob("*.vtp"))) == 12
+    assert pvd.count("<DataSet") == 8 and 'timestep="7000.0"' in pvd  # no DT: time = step
+    assert len(list((tmp_path / "pv/downstream").glob("*.vtp"))) == 8
 
 
-def test_errors_are_one_line_exit_2_and_leave_nothing(liggghts_case, tmp_path):
+def test_errors_are_one_line_exit_2_and_leave_nothing(data_case, tmp_path):
     res = convert(str(tmp_path / "nothing_*.dump"), "--to", "h5", "--out", str(tmp_path))
     assert res.returncode == 2 and res.stderr.count("\n") == 1
     assert res.stderr.startswith("slitflow convert: error: no file matches")
     bad = tmp_path / "in" / "broken.dump"
     bad.parent.mkdir()
-    lines = (liggghts_case / "post/downstream.dump").read_text().splitlines(keepends=True)
+    lines = (data_case / "post/downstream.dump").read_text().splitlines(keepends=True)
     bad.write_text("".join(lines[: len(lines) // 2]) + "1.5 0.3 garbage\n")
     for fmt in ("h5", "pvd"):
         out = tmp_path / f"out_{fmt}"
@@ -74,9 +73,9 @@ def test_output_stem():
     assert output_stem(Path("123.dump")) == "123"
 
 
-def test_boundingbox_files_are_skipped(liggghts_case, tmp_path):
+def test_boundingbox_files_are_skipped(data_case, tmp_path):
     for s in (1000, 2000):
-        shutil.copy(liggghts_case / f"post/particles_{s}.dump", tmp_path)
+        shutil.copy(data_case / f"post/particles_{s}.dump", tmp_path)
     (tmp_path / "particles_boundingBox_1000.dump").write_text("# vtk DataFile Version 2.0\n")
     res = convert(str(tmp_path / "particles_*"), "--to", "h5")
     assert res.returncode == 0, res.stderr

@@ -1,4 +1,5 @@
-"""Parser tests on dumps that LIGGGHTS wrote in this test run, and on broken copies of them."""
+"""Parser tests on dumps that LIGGGHTS wrote (``tests/data``, read without the binary), and on
+broken copies of them."""
 
 from __future__ import annotations
 
@@ -15,11 +16,9 @@ from slitflow.io import DumpFormatError, dump, iter_frames, read_frames, resolve
 from tests import io_fixtures
 from tests.io_fixtures import DUMP_COLUMNS
 
-liggghts_case = io_fixtures.liggghts_case  # the session fixture (real LIGGGHTS run)
+data_case = io_fixtures.data_case  # the committed LIGGGHTS output
 
-pytestmark = pytest.mark.liggghts
-
-STEPS = list(range(0, 22001, 1000))
+STEPS = io_fixtures.STEPS
 
 
 @pytest.fixture(autouse=True, params=["c-kernel", "pandas"])
@@ -49,24 +48,24 @@ def _series(case: Path) -> pd.DataFrame:
     return pd.read_csv(case / "post/series.txt", sep=" ")
 
 
-def test_glob_sorted_numerically_and_counts_match_liggghts(liggghts_case):
-    frames = read_frames(str(liggghts_case / "post/particles_*.dump"))
+def test_glob_sorted_numerically_and_counts_match_liggghts(data_case):
+    frames = read_frames(str(data_case / "post/particles_*.dump"))
     assert [f.timestep for f in frames] == STEPS
     counts = np.array([f.natoms for f in frames])
-    assert counts[0] == 836
+    assert counts[0] == 108
     assert np.all(np.diff(counts) <= 0), "grains are only ever deleted"
-    assert counts[0] - counts[20] > 100, "fix massflow/mesh deleted grains"
-    assert counts[-2:].tolist() == [0, 0], "zero-atom frames after the dump threshold"
-    # LIGGGHTS' own atom count (fix print, column natoms) agrees up to step 20000
-    ser = _series(liggghts_case).set_index("step")["natoms"]
-    for f in frames[1:21]:
+    assert counts[0] - counts[6] > 10, "fix massflow/mesh deleted grains"
+    assert counts[-1] == 0, "a zero-atom frame after the dump threshold"
+    # LIGGGHTS' own atom count (fix print, column natoms) agrees up to step 6000
+    ser = _series(data_case).set_index("step")["natoms"]
+    for f in frames[1:7]:
         assert f.natoms == ser[f.timestep]
         assert len(f["x"]) == f.natoms
 
 
-def test_values_columns_and_types(liggghts_case):
-    paths = resolve_dump_paths(liggghts_case / "post/particles_*.dump")
-    for path in paths[::5]:
+def test_values_columns_and_types(data_case):
+    paths = resolve_dump_paths(data_case / "post/particles_*.dump")
+    for path in paths[::2]:
         (fr,) = read_frames(path)
         ((step, ref),) = _reference(path)
         assert fr.timestep == step and fr.names == DUMP_COLUMNS
@@ -85,13 +84,13 @@ def test_values_columns_and_types(liggghts_case):
     assert empty.natoms == 0 and empty["vx"].shape == (0,) and empty.names == DUMP_COLUMNS
 
 
-def test_multiframe_file_other_column_order(liggghts_case):
-    down = read_frames(liggghts_case / "post/downstream.dump")
-    assert [f.timestep for f in down] == list(range(0, 22001, 2000))
+def test_multiframe_file_other_column_order(data_case):
+    down = read_frames(data_case / "post/downstream.dump")
+    assert [f.timestep for f in down] == STEPS
     assert down[0].natoms == 0 and down[-1].natoms == 0
     assert down[0].names == "x y z id radius vx vy vz type mass".split()
-    assert max(f.natoms for f in down) > 100
-    for ref, fr in zip(_reference(liggghts_case / "post/downstream.dump"), down, strict=True):
+    assert max(f.natoms for f in down) > 50
+    for ref, fr in zip(_reference(data_case / "post/downstream.dump"), down, strict=True):
         assert ref[0] == fr.timestep
         if fr.natoms:
             np.testing.assert_array_equal(fr["vx"], ref[1][:, 5])
@@ -99,23 +98,23 @@ def test_multiframe_file_other_column_order(liggghts_case):
     for fr in down:
         if fr.natoms == 0:
             continue
-        (full,) = read_frames(liggghts_case / f"post/particles_{fr.timestep}.dump")
+        (full,) = read_frames(data_case / f"post/particles_{fr.timestep}.dump")
         assert np.all(fr["vx"] > 0.5)
         pos = dict(zip(full["id"].tolist(), full["x"].tolist(), strict=True))
         assert [pos[i] for i in fr["id"].tolist()] == fr["x"].tolist()
 
 
-def test_deleted_grains_are_the_passed_ones(liggghts_case):
-    passed = np.loadtxt(liggghts_case / "post/passed_particles.txt", ndmin=2)
-    first, last = read_frames([liggghts_case / "post/particles_0.dump",
-                               liggghts_case / "post/particles_20000.dump"])
+def test_deleted_grains_are_the_passed_ones(data_case):
+    passed = np.loadtxt(data_case / "post/passed_particles.txt", ndmin=2)
+    first, last = read_frames([data_case / "post/particles_0.dump",
+                               data_case / "post/particles_6000.dump"])
     gone = set(first["id"].tolist()) - set(last["id"].tolist())
     assert gone == set(passed[:, 0].astype(int).tolist())
 
 
-def test_small_chunks_and_parts_give_identical_frames(liggghts_case, monkeypatch):
+def test_small_chunks_and_parts_give_identical_frames(data_case, monkeypatch):
     """Chunk and piece boundaries fall mid-line and mid-frame; nothing may change."""
-    path = liggghts_case / "post/downstream.dump"
+    path = data_case / "post/downstream.dump"
     ref = read_frames(path)
     monkeypatch.setattr(dump, "_PART", 700)
     for chunk in (97, 4096):
@@ -126,14 +125,14 @@ def test_small_chunks_and_parts_give_identical_frames(liggghts_case, monkeypatch
                 np.testing.assert_array_equal(a[c], b[c])
 
 
-def test_resolve_paths(liggghts_case, tmp_path):
-    for s in (2000, 10000, 300):
-        shutil.copy(liggghts_case / f"post/particles_{s * 10 if s == 300 else s}.dump",
+def test_resolve_paths(data_case, tmp_path):
+    for s in (2000, 6000, 300):
+        shutil.copy(data_case / f"post/particles_{s * 10 if s == 300 else s}.dump",
                     tmp_path / f"particles_{s}.dump")
     (tmp_path / "particles_boundingBox_2000.dump").write_text("not a dump\n")
     got = resolve_dump_paths([str(tmp_path / "particles_*.dump")])
     assert [p.name for p in got] == ["particles_300.dump", "particles_2000.dump",
-                                     "particles_10000.dump"]
+                                     "particles_6000.dump"]
     with pytest.raises(FileNotFoundError):
         resolve_dump_paths(tmp_path / "nothing_*.dump")
     with pytest.raises(FileNotFoundError):
@@ -151,8 +150,8 @@ def _frame_starts(lines: list[str]) -> list[int]:
     return [i for i, ln in enumerate(lines) if ln.startswith("ITEM: TIMESTEP")]
 
 
-def test_truncated_mid_frame(liggghts_case, tmp_path):
-    lines = _lines(liggghts_case / "post/downstream.dump")
+def test_truncated_mid_frame(data_case, tmp_path):
+    lines = _lines(data_case / "post/downstream.dump")
     starts = _frame_starts(lines)
     k = 3  # frame index that gets cut (it has atoms)
     n = int(lines[starts[k] + 3])
@@ -166,23 +165,23 @@ def test_truncated_mid_frame(liggghts_case, tmp_path):
     with pytest.raises(DumpFormatError) as exc:
         for fr in iter_frames(bad):
             got.append(fr.timestep)
-    assert got == [0, 2000, 4000], "frames before the broken one are yielded first"
+    assert got == STEPS[:3], "frames before the broken one are yielded first"
     assert exc.value.path == str(bad) and exc.value.line == cut + 1
     assert f"{bad}:{cut + 1}:" in str(exc.value) and "ends inside a frame" in str(exc.value)
 
     for use_mmap in (True, False):
         reader = dump.DumpReader(bad, on_error="ignore", mmap=use_mmap, chunk_size=1000)
-        assert [f.timestep for f in reader] == [0, 2000, 4000]
+        assert [f.timestep for f in reader] == STEPS[:3]
         assert len(reader.errors) == 1 and reader.errors[0].line == cut + 1
 
 
-def test_truncated_in_header(liggghts_case, tmp_path):
-    lines = _lines(liggghts_case / "post/downstream.dump")
+def test_truncated_in_header(data_case, tmp_path):
+    lines = _lines(data_case / "post/downstream.dump")
     starts = _frame_starts(lines)
     bad = tmp_path / "cut_header.dump"
     bad.write_text("".join(lines[:starts[2] + 6]))
     reader = iter_frames(bad, on_error="ignore")
-    assert [f.timestep for f in reader] == [0, 2000]
+    assert [f.timestep for f in reader] == STEPS[:2]
     assert len(reader.errors) == 1 and "BOX BOUNDS" in reader.errors[0].reason
 
 
@@ -195,9 +194,9 @@ def test_truncated_in_header(liggghts_case, tmp_path):
         ("blank", "expected 13 values"),
     ],
 )
-def test_corrupt_atom_line_in_a_glob(liggghts_case, tmp_path, how, reason):
+def test_corrupt_atom_line_in_a_glob(data_case, tmp_path, how, reason):
     for s in (1000, 2000, 3000):
-        shutil.copy(liggghts_case / f"post/particles_{s}.dump", tmp_path)
+        shutil.copy(data_case / f"post/particles_{s}.dump", tmp_path)
     bad = tmp_path / "particles_2000.dump"
     lines = _lines(bad)
     i = 9 + 100  # 0-based index of an atom line
@@ -224,8 +223,8 @@ def test_corrupt_atom_line_in_a_glob(liggghts_case, tmp_path, how, reason):
     assert len(reader.errors) == 1 and any(f"{bad}:{i + 1}" in str(x.message) for x in w)
 
 
-def test_bad_header_value_and_resync(liggghts_case, tmp_path):
-    lines = _lines(liggghts_case / "post/downstream.dump")
+def test_bad_header_value_and_resync(data_case, tmp_path):
+    lines = _lines(data_case / "post/downstream.dump")
     starts = _frame_starts(lines)
     lines[starts[2] + 3] = "many\n"  # NUMBER OF ATOMS of frame 2
     bad = tmp_path / "bad_header.dump"
@@ -233,15 +232,15 @@ def test_bad_header_value_and_resync(liggghts_case, tmp_path):
     for use_mmap in (True, False):
         reader = dump.DumpReader(bad, on_error="ignore", mmap=use_mmap, chunk_size=500)
         steps = [f.timestep for f in reader]
-        assert steps == [s for s in range(0, 22001, 2000) if s != 4000]
+        assert steps == [s for s in STEPS if s != STEPS[2]]
         (err,) = reader.errors
         assert err.line == starts[2] + 4 and "number of atoms" in err.reason
-        later = [f for f in reader if f.timestep == 8000][0]
+        later = [f for f in reader if f.timestep == STEPS[4]][0]
         assert lines[later.line - 1].startswith("ITEM: TIMESTEP")  # line numbers stay right
 
 
-def test_nan_values_are_data_not_errors(liggghts_case, tmp_path):
-    src = liggghts_case / "post/particles_5000.dump"
+def test_nan_values_are_data_not_errors(data_case, tmp_path):
+    src = data_case / "post/particles_5000.dump"
     lines = _lines(src)
     toks = lines[20].split()
     toks[5] = "nan"
@@ -255,20 +254,22 @@ def test_nan_values_are_data_not_errors(liggghts_case, tmp_path):
     np.testing.assert_array_equal(np.delete(fr["vx"], 11), np.delete(ref["vx"], 11))
 
 
-def test_wrong_atom_count_declared(liggghts_case, tmp_path):
-    lines = _lines(liggghts_case / "post/downstream.dump")
+def test_wrong_atom_count_declared(data_case, tmp_path):
+    lines = _lines(data_case / "post/downstream.dump")
     starts = _frame_starts(lines)
-    n = int(lines[starts[1] + 3])
-    lines[starts[1] + 3] = f"{n + 2}\n"  # frame 1 claims 2 atoms more than it has
+    k = 3
+    n = int(lines[starts[k] + 3])
+    assert n > 10
+    lines[starts[k] + 3] = f"{n + 2}\n"  # frame k claims 2 atoms more than it has
     bad = tmp_path / "count.dump"
     bad.write_text("".join(lines))
     for use_mmap in (True, False):
         reader = dump.DumpReader(bad, on_error="ignore", mmap=use_mmap, chunk_size=700)
         frames = list(reader)
-        assert [f.timestep for f in frames] == [0] + list(range(4000, 22001, 2000))
+        assert [f.timestep for f in frames] == STEPS[:k] + STEPS[k + 1:]
         (err,) = reader.errors
-        assert err.line == starts[2] + 1  # where the next frame's ITEM: TIMESTEP is
-        assert [f.line for f in frames[1:]] == [i + 1 for i in starts[2:]]
+        assert err.line == starts[k + 1] + 1  # where the next frame's ITEM: TIMESTEP is
+        assert [f.line for f in frames[k:]] == [i + 1 for i in starts[k + 1:]]
 
 
 MEM_PROBE = r"""
@@ -286,12 +287,12 @@ print(frames, rows, (r1 - r0) // 1024)
 """
 
 
-def test_memory_stays_bounded(liggghts_case, tmp_path, backend):
+def test_memory_stays_bounded(data_case, tmp_path, backend):
     """A 60 MB dump (LIGGGHTS frames repeated) is streamed: peak RSS grows far less than that."""
     import subprocess
     import sys
 
-    frames = [p.read_bytes() for p in resolve_dump_paths(liggghts_case / "post/particles_*.dump")]
+    frames = [p.read_bytes() for p in resolve_dump_paths(data_case / "post/particles_*.dump")]
     big = tmp_path / "big.dump"
     rows = nframes = 0
     with open(big, "wb") as f:

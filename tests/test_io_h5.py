@@ -16,15 +16,14 @@ from slitflow.io.h5 import iter_h5_frames, read_h5_table, write_case_h5, write_d
 from slitflow.io.series import read_passed, read_series
 from tests import io_fixtures
 
-liggghts_case = io_fixtures.liggghts_case  # the session fixture (real LIGGGHTS run)
-pytestmark = pytest.mark.liggghts
-STEPS = list(range(0, 22001, 1000))
+data_case = io_fixtures.data_case  # the committed LIGGGHTS output (tests/data)
+STEPS = io_fixtures.STEPS
 
 
 @pytest.fixture
-def case(liggghts_case, tmp_path) -> Path:
+def case(data_case, tmp_path) -> Path:
     dst = tmp_path / "case"
-    shutil.copytree(liggghts_case, dst)
+    shutil.copytree(data_case, dst)
     return dst
 
 
@@ -41,7 +40,7 @@ def test_layout_matches_the_dumps(case):
         assert f["offset"][...].tolist() == np.r_[0, np.cumsum(counts)[:-1]].tolist()
         p = h5["particles"]
         assert p["position"].shape == (counts.sum(), 3) and p["id"].dtype == np.int64
-        for k in (0, 7, 20):
+        for k in (0, 3, 6):
             o, c = f["offset"][k], counts[k]
             np.testing.assert_array_equal(p["position"][o:o + c], frames[k].stack("x", "y", "z"))
             np.testing.assert_array_equal(p["omega"][o:o + c, 2], frames[k]["omegaz"])
@@ -56,9 +55,9 @@ def test_layout_matches_the_dumps(case):
     ref = read_series(case / "post/series.txt")
     assert list(ser.columns) == "step time fx fy fz mx my mz passed_mass passed_count ke natoms".split()
     np.testing.assert_array_equal(ser.to_numpy(), ref.to_numpy())
-    assert ser["step"].iloc[-1] == 22000 and (ser["fx"].abs() > 0).any()
+    assert ser["step"].iloc[-1] == 7000 and (ser["fx"].abs() > 0).any()
     passed = read_h5_table(res.path, "passed")
-    assert len(passed) == len(read_passed(case / "post/passed_particles.txt")) > 100
+    assert len(passed) == len(read_passed(case / "post/passed_particles.txt")) > 10
     assert (passed["x"] == 1.5).all()  # the gauge plane
     # round trip through the public frame iterator
     back = list(iter_h5_frames(res.path))
@@ -76,22 +75,22 @@ def test_incremental_reparses_only_what_changed(case):
     assert os.stat(first.path).st_mtime_ns == st.st_mtime_ns, "untouched when up to date"
 
     # truncate one frame file (as a killed run would) and add a new one
-    victim = case / "post/particles_7000.dump"
+    victim = case / "post/particles_3000.dump"
     lines = victim.read_text().splitlines(keepends=True)
-    victim.write_text("".join(lines[:9 + 300]) + lines[9 + 300][:10])
-    new = (case / "post/particles_22000.dump").read_text().replace("\n22000\n", "\n23000\n", 1)
-    (case / "post/particles_23000.dump").write_text(new)
+    victim.write_text("".join(lines[:9 + 50]) + lines[9 + 50][:10])
+    new = (case / "post/particles_7000.dump").read_text().replace("\n7000\n", "\n8000\n", 1)
+    (case / "post/particles_8000.dump").write_text(new)
     res = write_case_h5(case)
-    assert sorted(res.parsed_files) == ["post/particles_23000.dump", "post/particles_7000.dump"]
+    assert sorted(res.parsed_files) == ["post/particles_3000.dump", "post/particles_8000.dump"]
     assert len(res.reused_files) == len(STEPS) - 1
-    assert res.flagged and res.errors[0]["path"].endswith("particles_7000.dump")
-    assert res.errors[0]["line"] == 9 + 300 + 1
+    assert res.flagged and res.errors[0]["path"].endswith("particles_3000.dump")
+    assert res.errors[0]["line"] == 9 + 50 + 1
     with h5py.File(res.path) as h5:
-        assert h5.attrs["flagged"] and json.loads(h5.attrs["errors"])[0]["line"] == 310
-        assert h5["frames/step"][...].tolist() == [s for s in STEPS if s != 7000] + [23000]
+        assert h5.attrs["flagged"] and json.loads(h5.attrs["errors"])[0]["line"] == 60
+        assert h5["frames/step"][...].tolist() == [s for s in STEPS if s != 3000] + [8000]
     frames = {f.timestep: f for f in iter_h5_frames(res.path)}
-    (ref,) = read_frames(case / "post/particles_12000.dump")
-    np.testing.assert_array_equal(frames[12000]["x"], ref["x"])  # copied, not re-parsed
+    (ref,) = read_frames(case / "post/particles_5000.dump")
+    np.testing.assert_array_equal(frames[5000]["x"], ref["x"])  # copied, not re-parsed
     # the error is remembered while the broken file stays as it is
     again = write_case_h5(case)
     assert again.up_to_date and again.flagged
@@ -124,15 +123,15 @@ def test_corrupt_series_flags_the_case(case):
     assert len(ser) == len(lines) - 2 and 4000 not in ser["step"].tolist()
 
 
-def test_empty_case_and_timestep_from_series(tmp_path, liggghts_case):
+def test_empty_case_and_timestep_from_series(tmp_path, data_case):
     (tmp_path / "post").mkdir()
     res = write_case_h5(tmp_path)
     assert res.n_frames == 0 and not res.flagged
     with h5py.File(res.path) as h5:
         assert h5["frames/step"].shape == (0,) and np.isnan(h5.attrs["timestep"])
     # no case.json: the timestep comes from the series' time/step
-    shutil.copy(liggghts_case / "post/series.txt", tmp_path / "post")
-    shutil.copy(liggghts_case / "post/particles_4000.dump", tmp_path / "post")
+    shutil.copy(data_case / "post/series.txt", tmp_path / "post")
+    shutil.copy(data_case / "post/particles_4000.dump", tmp_path / "post")
     res = write_case_h5(tmp_path)
     with h5py.File(res.path) as h5:
         assert h5.attrs["time_source"] == "series"
@@ -140,11 +139,11 @@ def test_empty_case_and_timestep_from_series(tmp_path, liggghts_case):
         assert h5["frames/time"][0] == pytest.approx(0.2)
 
 
-def test_write_dump_h5_any_columns(liggghts_case, tmp_path):
+def test_write_dump_h5_any_columns(data_case, tmp_path):
     out = tmp_path / "down.h5"
-    res = write_dump_h5(liggghts_case / "post/downstream.dump", out, timestep=1e-3)
-    assert res.n_frames == 12
+    res = write_dump_h5(data_case / "post/downstream.dump", out, timestep=1e-3)
+    assert res.n_frames == len(STEPS)
     with h5py.File(out) as h5:
         assert set(h5["particles"]) == {"position", "velocity", "id", "radius", "type", "mass"}
         assert h5["particles"].attrs["columns"] == "x y z id radius vx vy vz type mass"
-        assert h5["frames/time"][1] == pytest.approx(2.0)
+        assert h5["frames/time"][1] == pytest.approx(1.0)

@@ -17,15 +17,14 @@ from slitflow.io import read_frames
 from slitflow.io.vtk import write_case_pvd
 from tests import io_fixtures
 
-liggghts_case = io_fixtures.liggghts_case  # the session fixture (real LIGGGHTS run)
-pytestmark = pytest.mark.liggghts
-STEPS = list(range(0, 22001, 1000))
+data_case = io_fixtures.data_case  # the committed LIGGGHTS output (tests/data)
+STEPS = io_fixtures.STEPS
 
 
 @pytest.fixture(scope="module")
-def pvd_case(liggghts_case, tmp_path_factory) -> Path:
+def pvd_case(data_case, tmp_path_factory) -> Path:
     dst = tmp_path_factory.mktemp("pvd") / "case"
-    shutil.copytree(liggghts_case, dst)
+    shutil.copytree(data_case, dst)
     write_case_pvd(dst)
     return dst
 
@@ -35,8 +34,8 @@ def test_vtp_content(pvd_case):
     out = pvd_case / "paraview"
     assert {p.name for p in out.iterdir()} == {"case.pvd", "particles.pvd", "barrier.vtp",
                                                "particles"}
-    (fr,) = read_frames(pvd_case / "post/particles_9000.dump")
-    m = pv.read(out / "particles/particles_9000.vtp")
+    (fr,) = read_frames(pvd_case / "post/particles_5000.dump")
+    m = pv.read(out / "particles/particles_5000.vtp")
     assert m.n_points == fr.natoms == m.n_cells
     np.testing.assert_array_equal(m.points, fr.stack("x", "y", "z"))
     np.testing.assert_array_equal(m["id"], fr["id"])
@@ -44,7 +43,7 @@ def test_vtp_content(pvd_case):
     v = fr.stack("vx", "vy", "vz")
     np.testing.assert_allclose(m["speed"], np.linalg.norm(v, axis=1))
     np.testing.assert_allclose(m["kinetic_energy"], 0.5 * fr["mass"] * (v**2).sum(1))
-    assert pv.read(out / "particles/particles_22000.vtp").n_points == 0
+    assert pv.read(out / "particles/particles_7000.vtp").n_points == 0
     b = pv.read(out / "barrier.vtp")
     assert b.n_cells == 4 and b.bounds[0] == b.bounds[1] == 1.0
 
@@ -100,7 +99,7 @@ def test_render_is_not_blank(pvd_case, tmp_path):
     png = tmp_path / "frame.png"
     out = pvd_case / "paraview"
     # in a subprocess: without a working EGL, VTK segfaults instead of raising
-    proc = subprocess.run([sys.executable, "-c", RENDER, str(out / "particles/particles_8000.vtp"),
+    proc = subprocess.run([sys.executable, "-c", RENDER, str(out / "particles/particles_3000.vtp"),
                            str(out / "barrier.vtp"), str(png)],
                           capture_output=True, text=True, timeout=300)
     if proc.returncode < 0:
