@@ -1,8 +1,9 @@
 """Build a study's report: metrics.csv, replicates.csv, metrics.h5, figures, report.md/html.
 
-Everything is written atomically (temp file in the same folder + :func:`os.replace`), so a
-reader never sees half a file even if the report is interrupted. A case that has not finished
-is listed as skipped; a case with corrupt output is listed as flagged; neither stops the report.
+Everything is written atomically (:mod:`slitflow.atomic`: a temporary file in the same folder,
+then :func:`os.replace`), so a reader never sees half a file even if the report is interrupted.
+A case that has not finished is listed as skipped; a case with corrupt output is listed as
+flagged; neither stops the report.
 """
 
 from __future__ import annotations
@@ -14,11 +15,11 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import h5py
 import numpy as np
 import pandas as pd
 
-from slitflow.atomic import atomic_write
+from slitflow.atomic import atomic_write_text
+from slitflow.io.metrics_h5 import write_metrics_h5
 from slitflow.metrics.case import CaseResult
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.study import compute_study, replicate_summary
@@ -45,61 +46,6 @@ class ReportResult:
 
     def __post_init__(self):
         self.out = self.study_dir if self.out is None else self.out
-
-
-def _atomic(path: Path, write) -> None:
-    atomic_write(path, lambda p: write(str(p)))
-
-
-def atomic_text(path: Path, text: str) -> None:
-    def w(tmp):
-        with open(tmp, "w") as f:
-            f.write(text)
-    _atomic(path, w)
-
-
-def write_h5_summary(path: Path, df: pd.DataFrame, summary: pd.DataFrame,
-                     results: dict[str, CaseResult], cfg: MetricsConfig) -> None:
-    """``metrics.h5``: /metrics/<column>, /replicates/<column>, /cases/<id>/{arch,series}."""
-    def table(g, frame):
-        for col in frame.columns:
-            v = frame[col]
-            num = pd.api.types.is_numeric_dtype(v) and not pd.api.types.is_bool_dtype(v)
-            if not num:
-                num = pd.to_numeric(v, errors="coerce").notna().sum() == v.notna().sum() \
-                    and v.map(lambda x: not isinstance(x, str | bool)).all()
-            if num:
-                g.create_dataset(col, data=pd.to_numeric(v, errors="coerce").to_numpy(float))
-            else:
-                # UTF-8 strings: a flag may quote a damaged file's bytes
-                g.create_dataset(col, data=[str(x) for x in v], dtype=h5py.string_dtype())
-
-    def w(tmp):
-        with h5py.File(tmp, "w") as h5:
-            h5.attrs["format"] = "slitflow-metrics"
-            h5.attrs["version"] = 1
-            h5.attrs["config"] = json.dumps(cfg.to_dict())
-            table(h5.create_group("metrics"), df)
-            table(h5.create_group("replicates"), summary)
-            cases = h5.create_group("cases")
-            for cid, res in results.items():
-                if not res.ok:
-                    continue
-                g = cases.create_group(cid)
-                if res.arch is not None:
-                    a = g.create_group("arch")
-                    a.create_dataset("centre_over_Hbar", data=res.arch.centre_over_H)
-                    a.create_dataset("t_stop", data=res.arch.t_stop)
-                    a.create_dataset("t_stop_minus_t0", data=res.arch.t_stop_minus_t0)
-                    a.create_dataset("halted_end", data=res.arch.halted_end)
-                    a.create_dataset("frame_time", data=res.arch.times)
-                    a.create_dataset("halted", data=res.arch.halted_history)
-                s = g.create_group("series")
-                for col in ("time", "fx", "fx_ma", "mx", "my", "passed_mass",
-                            "pct_not_retained", "ke", "fx_avg", "my_avg"):
-                    if col in res.series:
-                        s.create_dataset(col, data=res.series[col].to_numpy(float))
-    _atomic(path, w)
 
 
 def _fmt(v) -> str:
@@ -273,13 +219,13 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
                     df.at[i, "flags"] = "; ".join(res.flags)
     summary = replicate_summary(df, cfg)
     rep = ReportResult(root, df, summary, results, notes=notes, out=dest, archive=archive)
-    atomic_text(dest / "metrics.csv", df.to_csv(index=False))
-    atomic_text(dest / "replicates.csv", summary.to_csv(index=False))
-    write_h5_summary(dest / "metrics.h5", df, summary, results, cfg)
+    atomic_write_text(dest / "metrics.csv", df.to_csv(index=False))
+    atomic_write_text(dest / "replicates.csv", summary.to_csv(index=False))
+    write_metrics_h5(dest / "metrics.h5", df, summary, results, cfg)
     if figures:
         from slitflow.report.figures import all_figures
         rep.figures = all_figures(df, results, summary, dest / "figures")
     md = render_markdown(rep, cfg)
-    atomic_text(dest / "report.md", md)
-    atomic_text(dest / "report.html", markdown_to_html(md, f"slitflow report {root.name}"))
+    atomic_write_text(dest / "report.md", md)
+    atomic_write_text(dest / "report.html", markdown_to_html(md, f"slitflow report {root.name}"))
     return rep
