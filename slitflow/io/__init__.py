@@ -11,6 +11,8 @@ Series (:mod:`slitflow.io.series`)
 HDF5 (:mod:`slitflow.io.h5`, layout in ``docs/hdf5-layout.md``)
     :func:`write_case_h5` (incremental, atomic), :func:`write_dump_h5`,
     :func:`iter_h5_frames`, :func:`read_h5_table`.
+Study metrics (:mod:`slitflow.io.metrics_h5`)
+    :func:`~slitflow.io.metrics_h5.write_metrics_h5` (``metrics.h5`` of ``slitflow report``).
 ParaView (:mod:`slitflow.io.vtk`, ``docs/paraview.md``)
     :func:`write_case_pvd`, :func:`write_pvd`, :func:`write_vtp`, :func:`stl_to_vtp`.
 Formats (:mod:`slitflow.io.formats`)

@@ -116,7 +116,7 @@ def column_order(h5: h5py.File) -> list[str]:
 
 
 def copy_frames(old: h5py.File, cache: RowCache, source: int
-                 ) -> Iterator[tuple[int, np.ndarray, dict[str, np.ndarray], int]]:
+                ) -> Iterator[tuple[int, np.ndarray, dict[str, np.ndarray], int]]:
     """Frames that came from source ``source`` of a previous file: (step, box, columns, n)."""
     fr = old["frames"]
     src, off, cnt = fr["source"][...], fr["offset"][...], fr["count"][...]
