@@ -1,5 +1,11 @@
 """How slitflow invokes LIGGGHTS, and how it reads what LIGGGHTS says back.
 
+Every LIGGGHTS process slitflow starts goes through this module: the binary lookup
+(``$SLITFLOW_LIGGGHTS``), the command line (:func:`command`, with ``mpirun`` for ``np > 1``),
+the blocking :func:`run` with its output captured to a file, and the reading of that output
+(:func:`first_error`, :func:`halt_line`). The case runner streams the output itself for its
+progress display but builds the same :func:`command`.
+
 LIGGGHTS 3.8 can lose the message of an error that aborts a rank when stdout is a pipe or a
 file, so it is run under ``stdbuf -o0`` (unbuffered) whenever ``stdbuf`` exists, and its own
 log file is kept beside the captured output.
@@ -10,16 +16,31 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import subprocess
 from pathlib import Path
 
+from slitflow.errors import SlitflowError
+
 BINARY_ENV = "SLITFLOW_LIGGGHTS"
+#: Lines of captured output quoted by :class:`LiggghtsError` when no ``ERROR`` line explains it.
+TAIL_LINES = 15
 _ERROR = re.compile(r"^(ERROR.*|.*\bERROR( on proc \d+)?:.*)$", re.MULTILINE)
 _HALT = re.compile(r"SLITFLOW_HALT reason=(\w+) step=(\d+) time=([-+0-9.eE]+)")
+
+
+class LiggghtsError(SlitflowError, RuntimeError):
+    """LIGGGHTS is missing, failed or ran out of time; the message quotes its first ``ERROR``
+    line, or else the tail of its output."""
 
 
 def binary() -> str | None:
     """Path of the LIGGGHTS executable (``$SLITFLOW_LIGGGHTS`` or ``liggghts`` on PATH)."""
     return shutil.which(os.environ.get(BINARY_ENV, "liggghts"))
+
+
+def available() -> bool:
+    """Whether :func:`binary` finds an executable."""
+    return binary() is not None
 
 
 def command(deck: str, log: str, variables: dict[str, str] | None = None,
@@ -42,6 +63,42 @@ def command(deck: str, log: str, variables: dict[str, str] | None = None,
     return [stdbuf, "-o0", "-e0", *cmd] if stdbuf else cmd
 
 
+def run(deck: str, cwd: str | os.PathLike, log: str = "log.liggghts",
+        variables: dict[str, str] | None = None, np: int = 1, timeout: float | None = None,
+        output: str = "out.txt") -> str:
+    """Run ``deck`` in ``cwd`` to its end and return everything LIGGGHTS printed.
+
+    Standard output and error go to ``cwd/output`` as they are written (a file, not a pipe, so
+    a run that hangs or dies still leaves its output behind), LIGGGHTS' own log to
+    ``cwd/log``. A non-zero exit, an ``ERROR`` line in either, a missing binary or a run
+    longer than ``timeout`` seconds raises :class:`LiggghtsError`.
+    """
+    cwd = Path(cwd)
+    where = f"LIGGGHTS on {deck} in {cwd}"
+    try:
+        cmd = command(deck, log, variables, np=np)
+    except FileNotFoundError as exc:
+        raise LiggghtsError(f"{where}: {exc} (or set ${BINARY_ENV})") from None
+    out_path = cwd / output
+    try:
+        with open(out_path, "w") as out:
+            proc = subprocess.run(cmd, cwd=cwd, stdout=out, stderr=subprocess.STDOUT,
+                                  stdin=subprocess.DEVNULL, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        raise LiggghtsError(f"{where}: no end after {timeout:g} s\n"
+                            f"{_tail(read_text(out_path))}") from None
+    text = read_text(out_path)
+    error = first_error(text) or first_error(read_text(cwd / log))
+    if proc.returncode != 0 or error:
+        detail = error or f"last lines of {output}:\n{_tail(text)}"
+        raise LiggghtsError(f"{where} failed (exit code {proc.returncode}): {detail}")
+    return text
+
+
+def _tail(text: str) -> str:
+    return "\n".join(text.strip().splitlines()[-TAIL_LINES:])
+
+
 def first_error(text: str) -> str | None:
     """The first ``ERROR`` line LIGGGHTS printed, or None."""
     m = _ERROR.search(text)
@@ -58,6 +115,7 @@ def halt_line(text: str) -> dict | None:
 
 
 def read_text(path: Path) -> str:
+    """The text of ``path`` (undecodable bytes replaced), or ``""`` if it cannot be read."""
     try:
         return path.read_text(errors="replace")
     except OSError:

@@ -4,19 +4,18 @@ from __future__ import annotations
 
 import csv
 import math
-import shutil
 
 import pytest
 
+from slitflow import liggghts
 from slitflow.verify import compare
 from slitflow.verify.benchmarks import BENCHMARKS
 from slitflow.verify.cli import run
-from slitflow.verify.liggghts_runner import deck_text, liggghts_available
+from slitflow.verify.liggghts_runner import deck_text
 from slitflow.verify.runner import run_benchmark
 
 pytestmark = [pytest.mark.liggghts,
-              pytest.mark.skipif(not liggghts_available() or shutil.which("liggghts") is None,
-                                 reason="LIGGGHTS binary not installed")]
+              pytest.mark.skipif(not liggghts.available(), reason="LIGGGHTS binary not installed")]
 
 
 @pytest.fixture(scope="module")

@@ -10,9 +10,10 @@ import argparse
 import sys
 from pathlib import Path
 
+from slitflow import liggghts
+from slitflow.liggghts import LiggghtsError
 from slitflow.verify import compare, figures
 from slitflow.verify.benchmarks import BENCHMARKS
-from slitflow.verify.liggghts_runner import LiggghtsError, liggghts_available
 from slitflow.verify.runner import run_all
 
 
@@ -43,7 +44,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    if not liggghts_available():
+    if not liggghts.available():
         print("error: verify: the LIGGGHTS binary was not found (install the Debian package "
               "'liggghts' or set SLITFLOW_LIGGGHTS)", file=sys.stderr)
         return 2

@@ -1,36 +1,35 @@
 """Render a :class:`~slitflow.verify.scenario.Scenario` into a LIGGGHTS deck and run it.
 
-The deck (``templates/verify/benchmark.j2``) includes ``templates/partials/contact.j2``, the
-partial every study deck uses, with :func:`slitflow.contact.contact_settings` output, so the
-law verified is the law the studies run. The trajectory comes back from a full-precision
-``dump custom`` (``%.17g``); with a floor, a second dump carries the floor's force on each sphere
-(``store_force yes``, the per-atom property ``force_floor``) as ``fwall``.
+The deck (``templates/verify/benchmark.j2``) starts with the header every slitflow deck shares
+(``templates/partials/header.j2``) and includes ``templates/partials/contact.j2``, the partial
+every study deck uses, with :func:`slitflow.contact.contact_settings` output, so the law
+verified is the law the studies run. LIGGGHTS is started by :func:`slitflow.liggghts.run`, like
+every other run. The trajectory comes back from a full-precision ``dump custom`` (``%.17g``),
+read with :func:`slitflow.io.read_frames`; with a floor, a second dump carries the floor's force
+on each sphere (``store_force yes``, the per-atom property ``force_floor``) as ``fwall``.
 """
 
 from __future__ import annotations
 
 import os
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
 
+from slitflow import liggghts
 from slitflow.deck import render, trusted
-from slitflow.errors import SlitflowError
+from slitflow.io import read_frames
+from slitflow.liggghts import LiggghtsError
 from slitflow.verify.scenario import Scenario
 
-LIGGGHTS = os.environ.get("SLITFLOW_LIGGGHTS", "liggghts")
+DECK = "in.deck"
 DUMP = "traj.dump"
 WALLDUMP = "wall.dump"
-
-
-class LiggghtsError(SlitflowError, RuntimeError):
-    """LIGGGHTS failed; the message carries the tail of its output."""
-
-
-def liggghts_available() -> bool:
-    return shutil.which(LIGGGHTS) is not None
+#: Columns of the trajectory dump after ``id``, in the deck's order, by the key they come back as.
+TRAJECTORY = {"x": ("x", "y", "z"), "v": ("vx", "vy", "vz"), "f": ("fx", "fy", "fz"),
+              "omega": ("omegax", "omegay", "omegaz"), "torque": ("tqx", "tqy", "tqz")}
+FLOOR_FORCE = ("f_force_floor[1]", "f_force_floor[2]", "f_force_floor[3]")
+TIMEOUT = 600.0  # seconds one scenario may take
 
 
 def deck_text(scn: Scenario) -> str:
@@ -60,62 +59,48 @@ def _write_atomic(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _dump_table(path: Path, natoms: int, ncols: int) -> tuple[list[int], np.ndarray]:
-    """Timesteps and a (frames, natoms, ncols) array of a ``dump custom`` sorted by id."""
-    steps, rows = [], []
-    with open(path) as fh:
-        lines = fh.read().split("\n")
-    k = 0
-    n = len(lines)
-    while k < n:
-        if lines[k].startswith("ITEM: TIMESTEP"):
-            steps.append(int(lines[k + 1]))
-            k += 2
-        elif lines[k].startswith("ITEM: ATOMS"):
-            rows.extend(lines[k + 1:k + 1 + natoms])
-            k += 1 + natoms
-        else:
-            k += 1
-    return steps, np.array(" ".join(rows).split(), float).reshape(len(steps), natoms, ncols)
+def _dump_table(path: Path, natoms: int, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Timesteps and a (frames, natoms, len(names)) array of a ``dump custom``, rows by id."""
+    frames = read_frames(path, threads=1)
+    if not frames:
+        raise LiggghtsError(f"{path}: no frames")
+    if any(fr.natoms != natoms for fr in frames):
+        raise LiggghtsError(f"{path}: a frame does not hold all {natoms} spheres")
+    steps = np.array([fr.timestep for fr in frames], dtype=np.int64)
+    data = np.stack([fr.stack(*names)[np.argsort(fr["id"], kind="stable")] for fr in frames])
+    return steps, data.reshape(len(frames), natoms, len(names))
 
 
 def read_dump(path: Path, natoms: int) -> dict[str, np.ndarray]:
-    """Parse a ``dump custom`` of id x y z vx vy vz fx fy fz omegax.. tqx.. (sorted by id)."""
-    steps, data = _dump_table(path, natoms, 16)
-    return {
-        "step": np.asarray(steps),
-        "x": data[:, :, 1:4],
-        "v": data[:, :, 4:7],
-        "f": data[:, :, 7:10],
-        "omega": data[:, :, 10:13],
-        "torque": data[:, :, 13:16],
-    }
+    """The trajectory dump: ``step`` and, per key of :data:`TRAJECTORY`, (frames, natoms, 3)."""
+    names = tuple(n for cols in TRAJECTORY.values() for n in cols)
+    steps, data = _dump_table(path, natoms, names)
+    out = {"step": steps}
+    for k, key in enumerate(TRAJECTORY):
+        out[key] = data[:, :, 3 * k:3 * k + 3]
+    return out
 
 
 def run_liggghts(scn: Scenario, workdir: Path) -> dict[str, np.ndarray]:
     """Run ``scn`` with the LIGGGHTS binary in ``workdir``; return its frames."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    deck = workdir / "in.deck"
-    _write_atomic(deck, deck_text(scn))
+    _write_atomic(workdir / DECK, deck_text(scn))
     dump, walldump = workdir / DUMP, workdir / WALLDUMP
     for old in (dump, walldump):
         if old.exists():
             old.unlink()
-    # stdbuf -o0: LIGGGHTS' error messages can otherwise be lost in its stdout buffer
-    cmd = ["stdbuf", "-o0", LIGGGHTS, "-in", deck.name, "-log", "log.liggghts"]
-    if shutil.which("stdbuf") is None:
-        cmd = cmd[2:]
-    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=600)
-    out = proc.stdout + proc.stderr
-    if proc.returncode != 0 or "ERROR" in out or not dump.exists():
-        tail = "\n".join(out.strip().splitlines()[-15:])
-        raise LiggghtsError(f"LIGGGHTS failed on {scn.name} (rc={proc.returncode}):\n{tail}")
+    try:
+        liggghts.run(DECK, workdir, timeout=TIMEOUT)
+    except LiggghtsError as exc:
+        raise LiggghtsError(f"{scn.name}: {exc}") from None
+    if not dump.exists():
+        raise LiggghtsError(f"{scn.name}: LIGGGHTS wrote no {DUMP} in {workdir}")
     res = read_dump(dump, len(scn.atoms))
     res["t"] = res["step"] * scn.dt
     if scn.floor:
-        steps, fw = _dump_table(walldump, len(scn.atoms), 4)
-        if list(steps) != res["step"].tolist():
+        steps, fw = _dump_table(walldump, len(scn.atoms), FLOOR_FORCE)
+        if steps.tolist() != res["step"].tolist():
             raise LiggghtsError(f"{scn.name}: wall dump frames differ from the trajectory's")
-        res["fwall"] = fw[:, :, 1:4]
+        res["fwall"] = fw
     return res
