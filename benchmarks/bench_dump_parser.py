@@ -29,15 +29,13 @@ What it does:
 4. Prints MB/s and rows/s per reader and the ratios to slitflow, plus the load average (other
    jobs on the machine skew every figure alike).
 
-Goal (issue 4): slitflow faster than both. No timed assertions: this is a benchmark, not a test.
+Goal: slitflow faster than both. No timed assertions: this is a benchmark, not a test.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import shutil
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -87,8 +85,9 @@ def make_dump(folder: Path, size_mb: float) -> Path:
     out = folder / "bench.dump"
     if out.exists() and out.stat().st_size >= size_mb * 1e6:
         return out
-    exe = shutil.which("liggghts")
-    if exe is None:
+    from slitflow import liggghts
+
+    if not liggghts.available():
         sys.exit("liggghts not found: cannot make a LIGGGHTS-written dump")
     folder.mkdir(parents=True, exist_ok=True)
     atoms = []
@@ -108,12 +107,10 @@ def make_dump(folder: Path, size_mb: float) -> Path:
     print(f"running LIGGGHTS: {len(atoms)} grains, {steps} steps, dump every {every} ...",
           flush=True)
     t0 = time.perf_counter()
-    # stdbuf: LIGGGHTS' error->one() aborts MPI without flushing stdout, losing the message
-    pre = ["stdbuf", "-o0"] if shutil.which("stdbuf") else []
-    proc = subprocess.run([*pre, exe, "-in", "in.bench", "-log", "log.bench"], cwd=folder,
-                          capture_output=True, text=True)
-    if proc.returncode != 0 or "ERROR" in proc.stdout:
-        sys.exit(f"LIGGGHTS failed:\n{proc.stdout[-2000:]}")
+    try:
+        liggghts.run("in.bench", folder, log="log.bench", output="out.bench")
+    except liggghts.LiggghtsError as exc:
+        sys.exit(str(exc))
     print(f"  done in {time.perf_counter() - t0:.0f} s: {out.stat().st_size / 1e6:.0f} MB")
     if out.stat().st_size < size_mb * 1e6:
         sys.exit("dump smaller than requested; raise the step count")

@@ -163,13 +163,13 @@ def run_window(case: Path, restart: Path | None, np: int) -> dict:
         variables["restart_file"] = str(restart.resolve())
     if np > 1:
         variables["py"] = np
-    cmd = liggghts.command("in.window", "log.window", variables, np=np)
     t = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=case, capture_output=True, text=True, errors="replace",
-                          stdin=subprocess.DEVNULL)
+    try:
+        liggghts.run("in.window", case, log="log.window", variables=variables, np=np,
+                     output="out.window")
+    except liggghts.LiggghtsError as exc:
+        raise SystemExit(str(exc)) from None
     wall = time.perf_counter() - t
-    if proc.returncode != 0:
-        raise SystemExit(f"{case}: {liggghts.first_error(proc.stdout) or proc.stdout[-500:]}")
     log = (case / "log.window").read_text()
     loops = [(float(a), int(b), int(c), int(d)) for a, b, c, d in _LOOP.findall(log)]
     parts: dict[str, float] = {}

@@ -1,8 +1,9 @@
-"""Benchmark of `slitflow run` (not a test; run it by hand, numbers go into the issue note).
+"""Benchmark of `slitflow run` (not a test; run it by hand).
 
 1. Runner overhead: one demo case, the same deck run by bare ``liggghts -in in.slitflow``
-   (stdout to a file) and by ``slitflow run STUDY --case ID`` on a one-case copy of the study,
-   alternated ``--repeat`` times; the ratio of the fastest wall times. Goal: < 1.02.
+   (:func:`slitflow.liggghts.run`: the runner's command line, output to a file) and by
+   ``slitflow run STUDY --case ID`` on a one-case copy of the study, alternated ``--repeat``
+   times; the ratio of the fastest wall times. Goal: < 1.02.
 2. Halt saving: the demo study run with its halt criterion (as prepared) and a copy with
    ``halt_time = 0`` (fixed duration to ``end_time``), each with ``slitflow run --jobs J``.
 
@@ -19,6 +20,11 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from slitflow import liggghts  # noqa: E402
 
 SLITFLOW = [sys.executable, "-m", "slitflow.cli"]
 
@@ -43,9 +49,9 @@ def overhead(study: Path, case: str, repeat: int, work: Path) -> dict:
     bare, runner = [], []
     for _ in range(repeat):
         a = fresh_copy(study / case, work / "bare")
-        with open(a / "stdout.txt", "w") as out:
-            bare.append(sh(["liggghts", "-in", "in.slitflow", "-log", "log.liggghts",
-                            "-echo", "none"], cwd=a, stdout=out, stderr=subprocess.STDOUT))
+        t0 = time.perf_counter()
+        liggghts.run("in.slitflow", a, output="stdout.txt")
+        bare.append(time.perf_counter() - t0)
         # the whole `slitflow run` (study lock, pool, progress, per-case runner) on a
         # one-case copy of the study
         sdir = work / "runner"

@@ -67,15 +67,13 @@ def smoke_copy(smoke_study, tmp_path) -> Path:
 def smoke_ran(smoke_study, has_liggghts, tmp_path_factory) -> Path:
     """A copy of the smoke study with both cases run by bare ``liggghts`` (read-only: copy it).
 
-    No runner, so there is no status.json; the report reads the deck's SLITFLOW_HALT line.
+    No runner, so there is no status.json; the report reads the deck's SLITFLOW_HALT line from
+    ``out.txt``, where :func:`slitflow.liggghts.run` puts LIGGGHTS' output.
     """
     dst = tmp_path_factory.mktemp("smoke_ran") / "smoke"
     shutil.copytree(smoke_study, dst)
     for case in sorted(p for p in dst.iterdir() if (p / "in.slitflow").exists()):
-        with open(case / "out.txt", "w") as out:
-            res = subprocess.run([has_liggghts, "-in", "in.slitflow", "-echo", "none"],
-                                 cwd=case, stdout=out, stderr=subprocess.STDOUT, timeout=300)
-        assert res.returncode == 0, (case / "out.txt").read_text()[-2000:]
+        liggghts.run("in.slitflow", case, output="out.txt", timeout=300)
     return dst
 
 

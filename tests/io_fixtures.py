@@ -18,13 +18,12 @@ grains), not what we believe it writes. The run takes about 2 s and is shared by
 from __future__ import annotations
 
 import json
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
 
-LIGGGHTS = shutil.which("liggghts")
+from slitflow import liggghts
+
 TIMESTEP = 5e-5
 DUMP_COLUMNS = "id type x y z vx vy vz omegax omegay omegaz radius mass".split()
 
@@ -133,13 +132,9 @@ def write_case(root: Path) -> Path:
 
 
 def run_case(root: Path) -> Path:
-    """Run LIGGGHTS on the deck written by :func:`write_case` (fails loudly if it does not)."""
-    # stdbuf: LIGGGHTS' error->one() aborts MPI without flushing stdout, losing the message
-    pre = ["stdbuf", "-o0"] if shutil.which("stdbuf") else []
-    proc = subprocess.run([*pre, LIGGGHTS, "-in", "in.slitflow", "-log", "log.liggghts"], cwd=root,
-                          capture_output=True, text=True, timeout=300)
-    if proc.returncode != 0 or "ERROR" in proc.stdout:
-        raise RuntimeError(f"LIGGGHTS failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-2000:]}")
+    """Run LIGGGHTS on the deck written by :func:`write_case` (raises
+    :class:`slitflow.liggghts.LiggghtsError` if it fails)."""
+    liggghts.run("in.slitflow", root, output="out.txt", timeout=300)
     return root
 
 
@@ -154,7 +149,7 @@ def liggghts_case(tmp_path_factory) -> Path:
     fixture under its own name, which pytest treats as separate fixtures, so the run itself is
     cached here to happen once per session.
     """
-    if LIGGGHTS is None:
+    if not liggghts.available():
         pytest.skip("liggghts binary not found")
     if "case" not in _RUN:
         _RUN["case"] = run_case(write_case(tmp_path_factory.mktemp("io_case")))

@@ -7,8 +7,6 @@ last two into the first.
 
 from __future__ import annotations
 
-import subprocess
-
 import numpy as np
 import pytest
 
@@ -49,9 +47,7 @@ run 600
 @pytest.mark.liggghts
 def test_scaled_and_unwrapped_coordinates_give_the_positions(tmp_path, has_liggghts):
     (tmp_path / "in.scaled").write_text(DECK)
-    proc = subprocess.run(liggghts.command("in.scaled", "log.scaled"), cwd=tmp_path,
-                          capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
-    assert proc.returncode == 0, proc.stdout[-2000:]
+    liggghts.run("in.scaled", tmp_path, log="log.scaled", output="out.scaled", timeout=120)
 
     def frames(stem):
         return [(f.timestep, f["id"].copy(), np.column_stack([f["x"], f["y"], f["z"]]))

@@ -9,7 +9,6 @@ that resolves the contact (1/2000 of its duration).
 from __future__ import annotations
 
 import re
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -48,10 +47,8 @@ def measured_restitution(tmp_path: Path, study_text: str, wall: bool, factor: fl
         "wall": wall, "wall_x": 0.5 * d + gap, "steps": steps,
     }, extra=(DECKS,))
     (tmp_path / "in.impact").write_text(text)
-    proc = subprocess.run(liggghts.command("in.impact", "log.impact"), cwd=tmp_path,
-                          capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stdout[-2000:]
-    v1, v2 = map(float, re.search(r"^RESULT (\S+) (\S+)$", proc.stdout, re.M).groups())
+    out = liggghts.run("in.impact", tmp_path, log="log.impact", output="out.impact", timeout=120)
+    v1, v2 = map(float, re.search(r"^RESULT (\S+) (\S+)$", out, re.M).groups())
     e = (v2 - v1) / (2.0 * v) if not wall else -v1 / v
     key = "restitution_wall" if wall else "restitution"
     return e, study["contact"][key], ctx["settings"].derived
