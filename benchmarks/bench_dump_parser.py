@@ -44,13 +44,8 @@ import numpy as np
 
 COLUMNS = "id type x y z vx vy vz omegax omegay omegaz radius mass"
 
-DECK = """\
-atom_style granular
-atom_modify map array sort 0 0
-boundary f f f
-newton off
-communicate single vel yes
-units si
+#: After the header every deck shares (templates/partials/header.j2, no atom sorting).
+BODY = """\
 read_data particles.data
 neighbor 0.02 bin
 neigh_modify delay 0
@@ -85,7 +80,7 @@ def make_dump(folder: Path, size_mb: float) -> Path:
     out = folder / "bench.dump"
     if out.exists() and out.stat().st_size >= size_mb * 1e6:
         return out
-    from slitflow import liggghts
+    from slitflow import deck, liggghts
 
     if not liggghts.available():
         sys.exit("liggghts not found: cannot make a LIGGGHTS-written dump")
@@ -103,7 +98,9 @@ def make_dump(folder: Path, size_mb: float) -> Path:
     rows_needed = size_mb * 1e6 / 90 * 1.1  # ~94 bytes per atom line in this run
     every = 4
     steps = every * int(np.ceil(rows_needed / len(atoms)))
-    (folder / "in.bench").write_text(DECK.format(every=every, steps=steps, columns=COLUMNS))
+    header = deck.render("partials/header.j2", {"atom_sort": "off"})
+    (folder / "in.bench").write_text(header + BODY.format(every=every, steps=steps,
+                                                          columns=COLUMNS))
     print(f"running LIGGGHTS: {len(atoms)} grains, {steps} steps, dump every {every} ...",
           flush=True)
     t0 = time.perf_counter()

@@ -22,18 +22,14 @@ from pathlib import Path
 
 import pytest
 
-from slitflow import liggghts
+from slitflow import deck, liggghts
 
 TIMESTEP = 5e-5
 DUMP_COLUMNS = "id type x y z vx vy vz omegax omegay omegaz radius mass".split()
 
-DECK = """\
-atom_style granular
-atom_modify map array sort 0 0
-boundary f f f
-newton off
-communicate single vel yes
-units si
+#: After the header every deck shares (templates/partials/header.j2, no atom sorting); a
+#: ``str.format`` template (``{dt}``), hence the doubled braces of the LIGGGHTS variables.
+BODY = """\
 read_data particles.data
 neighbor 0.02 bin
 neigh_modify delay 0
@@ -120,7 +116,8 @@ def write_case(root: Path) -> Path:
         f"{len(atoms)} atoms\n2 atom types\n\n"
         "0 3.0 xlo xhi\n0 2.1 ylo yhi\n0 1.35 zlo zhi\n\nAtoms\n\n" + "\n".join(atoms) + "\n"
     )
-    (root / "in.slitflow").write_text(DECK.format(dt=TIMESTEP))
+    header = deck.render("partials/header.j2", {"atom_sort": "off"})
+    (root / "in.slitflow").write_text(header + BODY.format(dt=TIMESTEP))
     case = {
         "case_id": "io_fixture",
         "parameters": {"theta_deg": 30.0, "slit": {"width": 0.25, "count": 1}},

@@ -10,16 +10,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from slitflow import liggghts
+from slitflow import deck, liggghts
 from slitflow.io import iter_frames
 
-DECK = """atom_style    granular
-atom_modify   map array
-boundary      f f f
-newton        off
-communicate   single vel yes
-units         si
-region        box block -0.3 0.5 0.2 0.9 -0.1 0.6 units box
+#: After the header every deck shares (templates/partials/header.j2, LIGGGHTS' default sort).
+BODY = """region        box block -0.3 0.5 0.2 0.9 -0.1 0.6 units box
 create_box    1 box
 neighbor      0.002 bin
 neigh_modify  delay 0
@@ -46,7 +41,8 @@ run 600
 
 @pytest.mark.liggghts
 def test_scaled_and_unwrapped_coordinates_give_the_positions(tmp_path, has_liggghts):
-    (tmp_path / "in.scaled").write_text(DECK)
+    header = deck.render("partials/header.j2", {"atom_sort": "default"})
+    (tmp_path / "in.scaled").write_text(header + BODY)
     liggghts.run("in.scaled", tmp_path, log="log.scaled", output="out.scaled", timeout=120)
 
     def frames(stem):
