@@ -37,8 +37,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import shutil
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -47,13 +45,8 @@ import numpy as np
 
 COLUMNS = "id type x y z vx vy vz omegax omegay omegaz radius mass"
 
-DECK = """\
-atom_style granular
-atom_modify map array sort 0 0
-boundary f f f
-newton off
-communicate single vel yes
-units si
+#: After the header every deck shares (templates/partials/header.j2, no atom sorting).
+BODY = """\
 read_data particles.data
 neighbor 0.02 bin
 neigh_modify delay 0
@@ -88,8 +81,10 @@ def make_dump(folder: Path, size_mb: float) -> Path:
     out = folder / "bench.dump"
     if out.exists() and out.stat().st_size >= size_mb * 1e6:
         return out
-    exe = shutil.which("liggghts")
-    if exe is None:
+    from slitflow import liggghts
+    from slitflow.prepare import deck
+
+    if not liggghts.available():
         sys.exit("liggghts not found: cannot make a LIGGGHTS-written dump")
     folder.mkdir(parents=True, exist_ok=True)
     atoms = []
@@ -105,16 +100,16 @@ def make_dump(folder: Path, size_mb: float) -> Path:
     rows_needed = size_mb * 1e6 / 90 * 1.1  # ~94 bytes per atom line in this run
     every = 4
     steps = every * int(np.ceil(rows_needed / len(atoms)))
-    (folder / "in.bench").write_text(DECK.format(every=every, steps=steps, columns=COLUMNS))
+    header = deck.render("partials/header.j2", {"atom_sort": "off"})
+    (folder / "in.bench").write_text(header + BODY.format(every=every, steps=steps,
+                                                          columns=COLUMNS))
     print(f"running LIGGGHTS: {len(atoms)} grains, {steps} steps, dump every {every} ...",
           flush=True)
     t0 = time.perf_counter()
-    # stdbuf: LIGGGHTS' error->one() aborts MPI without flushing stdout, losing the message
-    pre = ["stdbuf", "-o0"] if shutil.which("stdbuf") else []
-    proc = subprocess.run([*pre, exe, "-in", "in.bench", "-log", "log.bench"], cwd=folder,
-                          capture_output=True, text=True)
-    if proc.returncode != 0 or "ERROR" in proc.stdout:
-        sys.exit(f"LIGGGHTS failed:\n{proc.stdout[-2000:]}")
+    try:
+        liggghts.run("in.bench", folder, log="log.bench", output="out.bench")
+    except liggghts.LiggghtsError as exc:
+        sys.exit(str(exc))
     print(f"  done in {time.perf_counter() - t0:.0f} s: {out.stat().st_size / 1e6:.0f} MB")
     if out.stat().st_size < size_mb * 1e6:
         sys.exit("dump smaller than requested; raise the step count")

@@ -21,13 +21,13 @@ those bytes. The run (108 grains, 7000 steps, under a second) produces:
 from __future__ import annotations
 
 import json
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
 
-LIGGGHTS = shutil.which("liggghts")
+from slitflow import liggghts
+from slitflow.prepare import deck
+
 DATA_CASE = Path(__file__).resolve().parent / "data" / "liggghts_case"
 TIMESTEP = 5e-5
 #: The steps of ``post/particles_<step>.dump`` and of the frames of ``post/downstream.dump``.
@@ -37,13 +37,9 @@ OUTPUTS = [f"post/particles_{s}.dump" for s in STEPS] + [
     "post/downstream.dump", "post/series.txt", "post/passed_particles.txt"]
 DUMP_COLUMNS = "id type x y z vx vy vz omegax omegay omegaz radius mass".split()
 
-DECK = """\
-atom_style granular
-atom_modify map array sort 0 0
-boundary f f f
-newton off
-communicate single vel yes
-units si
+#: After the header every deck shares (templates/partials/header.j2, no atom sorting); a
+#: ``str.format`` template (``{dt}``), hence the doubled braces of the LIGGGHTS variables.
+BODY = """\
 read_data particles.data
 neighbor 0.02 bin
 neigh_modify delay 0
@@ -130,7 +126,8 @@ def write_case(root: Path) -> Path:
         f"{len(atoms)} atoms\n2 atom types\n\n"
         "0 3.0 xlo xhi\n0 2.1 ylo yhi\n0 1.35 zlo zhi\n\nAtoms\n\n" + "\n".join(atoms) + "\n"
     )
-    (root / "in.slitflow").write_text(DECK.format(dt=TIMESTEP))
+    header = deck.render("partials/header.j2", {"atom_sort": "off"})
+    (root / "in.slitflow").write_text(header + BODY.format(dt=TIMESTEP))
     case = {
         "case_id": "io_fixture",
         "parameters": {"theta_deg": 30.0, "slit": {"width": 0.25, "count": 1}},
@@ -142,13 +139,9 @@ def write_case(root: Path) -> Path:
 
 
 def run_case(root: Path) -> Path:
-    """Run LIGGGHTS on the deck written by :func:`write_case` (fails loudly if it does not)."""
-    # stdbuf: LIGGGHTS' error->one() aborts MPI without flushing stdout, losing the message
-    pre = ["stdbuf", "-o0"] if shutil.which("stdbuf") else []
-    proc = subprocess.run([*pre, LIGGGHTS, "-in", "in.slitflow", "-log", "none"], cwd=root,
-                          capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
-    if proc.returncode != 0 or "ERROR" in proc.stdout:
-        raise RuntimeError(f"LIGGGHTS failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-2000:]}")
+    """Run LIGGGHTS on the deck written by :func:`write_case` (raises
+    :class:`slitflow.liggghts.LiggghtsError` if it fails)."""
+    liggghts.run("in.slitflow", root, output="out.txt", timeout=300)
     return root
 
 
@@ -170,7 +163,7 @@ def liggghts_case(tmp_path_factory) -> Path:
     fixture under its own name, which pytest treats as separate fixtures, so the run itself is
     cached here to happen once per session.
     """
-    if LIGGGHTS is None:
+    if not liggghts.available():
         pytest.skip("liggghts binary not found")
     if "case" not in _RUN:
         _RUN["case"] = run_case(write_case(tmp_path_factory.mktemp("io_case")))
@@ -180,7 +173,7 @@ def liggghts_case(tmp_path_factory) -> Path:
 if __name__ == "__main__":  # python -m tests.io_fixtures DIR: inputs and outputs of the run
     import sys
 
-    if LIGGGHTS is None:
+    if not liggghts.available():
         sys.exit("liggghts binary not found")
     out = run_case(write_case(Path(sys.argv[1])))
     print(f"{out}: " + ", ".join(f"{p} {(out / p).stat().st_size} B" for p in OUTPUTS))

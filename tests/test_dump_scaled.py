@@ -7,21 +7,15 @@ last two into the first.
 
 from __future__ import annotations
 
-import subprocess
-
 import numpy as np
 import pytest
 
 from slitflow import liggghts
 from slitflow.io import iter_frames
+from slitflow.prepare import deck
 
-DECK = """atom_style    granular
-atom_modify   map array
-boundary      f f f
-newton        off
-communicate   single vel yes
-units         si
-region        box block -0.3 0.5 0.2 0.9 -0.1 0.6 units box
+#: After the header every deck shares (templates/partials/header.j2, LIGGGHTS' default sort).
+BODY = """region        box block -0.3 0.5 0.2 0.9 -0.1 0.6 units box
 create_box    1 box
 neighbor      0.002 bin
 neigh_modify  delay 0
@@ -48,10 +42,9 @@ run 600
 
 @pytest.mark.liggghts
 def test_scaled_and_unwrapped_coordinates_give_the_positions(tmp_path, has_liggghts):
-    (tmp_path / "in.scaled").write_text(DECK)
-    proc = subprocess.run(liggghts.command("in.scaled", "log.scaled"), cwd=tmp_path,
-                          capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
-    assert proc.returncode == 0, proc.stdout[-2000:]
+    header = deck.render("partials/header.j2", {"atom_sort": "default"})
+    (tmp_path / "in.scaled").write_text(header + BODY)
+    liggghts.run("in.scaled", tmp_path, log="log.scaled", output="out.scaled", timeout=120)
 
     def frames(stem):
         return [(f.timestep, f["id"].copy(), np.column_stack([f["x"], f["y"], f["z"]]))
