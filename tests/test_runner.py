@@ -10,7 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from slitflow.runner.local import StudyLock, select_cases
+from slitflow.runner.lock import StudyLock
+from slitflow.runner.plan import select_cases
 from tests.conftest import slitflow_cli
 
 

@@ -32,7 +32,8 @@ import sys
 from pathlib import Path
 
 from slitflow.errors import SlitflowError
-from slitflow.runner.local import StudyLock, plan, select_cases
+from slitflow.runner.lock import StudyLock
+from slitflow.runner.plan import plan, select_cases
 from slitflow.runner.status import atomic_write_text, now, read_status
 from slitflow.study.manifest import load_manifest
 
