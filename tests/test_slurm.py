@@ -70,25 +70,16 @@ def _prepare(tmp_path: Path, toml: str, name: str) -> Path:
     return out
 
 
-def _run_has_backend() -> bool:
-    return "--backend" in slitflow_cli("run", "--help").stdout
-
-
 def submit(study: Path, *args: str, env: dict) -> subprocess.CompletedProcess:
-    """`slitflow run STUDY --backend slurm ...` once the run command has it, the backend's own
-    entry point until then (same options)."""
-    if _run_has_backend():
-        return slitflow_cli("run", str(study), "--backend", "slurm", *args, env=env)
-    return subprocess.run([sys.executable, "-m", "slitflow.runner.slurm", "submit", str(study),
-                           *args], capture_output=True, text=True, env=env, timeout=120,
-                          stdin=subprocess.DEVNULL)
+    """`slitflow run STUDY --backend slurm ...`."""
+    return slitflow_cli("run", str(study), "--backend", "slurm", *args, env=env)
 
 
 def query(study: Path, env: dict) -> dict[str, dict]:
-    res = subprocess.run([sys.executable, "-m", "slitflow.runner.slurm", "status", str(study),
-                          "--json"], capture_output=True, text=True, env=env, timeout=60)
+    """What `slitflow status --json` says Slurm knows of each submitted case."""
+    res = slitflow_cli("status", str(study), "--json", env=env, timeout=60)
     assert res.returncode == 0, res.stderr
-    return {q["id"]: q for q in json.loads(res.stdout)}
+    return {st["id"]: st["slurm"] for st in json.loads(res.stdout) if "slurm" in st}
 
 
 def wait_final(study: Path, env: dict, ids: list[str], timeout: float, cluster) -> dict:
