@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 
+from slitflow.errors import SlitflowError
 from tests.conftest import slitflow_cli
 from tests.slurm_cluster import SlurmUnavailable, slurm_cluster
 
@@ -247,3 +248,26 @@ def test_cancel_stops_queued_and_running_tasks(tmp_path, cluster):
     assert res.returncode == 0 and "no queued or running" in res.stdout, res.stdout
     res = slitflow_cli("cancel", str(tmp_path / "cancel_nothing"), env=cluster.env)
     assert res.returncode == 2
+
+
+def test_job_script_is_valid_bash_and_keeps_values_on_their_line(tmp_path):
+    """No cluster needed: the rendered script parses (``bash -n``), paths are shell-quoted, and
+    a value that would end its #SBATCH or comment line is refused, not written."""
+    from slitflow.runner.slurm.job_script import render_script
+
+    study = tmp_path / "study"
+    study.mkdir()
+    cases = [{"id": "a"}, {"id": "b", "dir": "b"}]
+    script = render_script(study, 3, cases, partition="debug", time="10", np=2,
+                           max_parallel=1, sbatch_args=["--mem=1G"], case_timeout=30,
+                           python="/opt/my env/bin/python")
+    res = subprocess.run(["bash", "-n"], input=script, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert "PYTHON='/opt/my env/bin/python'\n" in script
+    assert "#SBATCH --array=0-1%1\n#SBATCH --nodes=1\n" in script
+    assert "#SBATCH --mem=1G\n\nset -u\n" in script
+    assert script.endswith(" --np 2 --timeout 30.0\n")
+    for bad in ({"partition": "debug\nrm -rf ~"}, {"time": "1#"},
+                {"sbatch_args": ["--mem=1G\necho"]}, {"job_name": "x\ny"}):
+        with pytest.raises(SlitflowError):
+            render_script(study, 3, cases, **bad)

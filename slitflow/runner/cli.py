@@ -11,11 +11,12 @@ from pathlib import Path
 
 from slitflow import liggghts
 from slitflow.errors import SlitflowError
-from slitflow.runner import case_runner, slurm
+from slitflow.runner import case_runner
 from slitflow.runner.local import run_pool
 from slitflow.runner.lock import StudyLock
 from slitflow.runner.plan import archived_cases, plan, select_cases
 from slitflow.runner.progress import Progress, hms, say
+from slitflow.runner.slurm import backend as slurm
 from slitflow.study.manifest import load_manifest
 
 
