@@ -173,6 +173,16 @@ def test_study_as_job_array_matches_local_run(tmp_path, cluster):
     st = slitflow_cli("status", str(study))
     assert st.returncode == 0, st.stderr
 
+    # the job script submitted again by hand redoes nothing: every task finds its case done
+    before = {cid: (study / cid / "status.json").read_text() for cid in ids}
+    out = cluster.run("sbatch", "--parsable", "--wait", str(study / "slurm" / "array_1.sh"),
+                      timeout=120)
+    again_id = out.strip().split(";")[0]
+    for i, cid in enumerate(ids):
+        log = (study / "slurm" / "logs" / f"{again_id}_{i}.out").read_text()
+        assert f"slitflow: case {cid} is already done" in log, log
+    assert {cid: (study / cid / "status.json").read_text() for cid in ids} == before
+
 
 def _restarts(case: Path) -> list[Path]:
     return sorted((case / "restart").glob("restart_*.bin"))
@@ -266,7 +276,8 @@ def test_job_script_is_valid_bash_and_keeps_values_on_their_line(tmp_path):
     assert "PYTHON='/opt/my env/bin/python'\n" in script
     assert "#SBATCH --array=0-1%1\n#SBATCH --nodes=1\n" in script
     assert "#SBATCH --mem=1G\n\nset -u\n" in script
-    assert script.endswith(" --np 2 --timeout 30.0\n")
+    assert script.endswith('\nexec "$PYTHON" -m slitflow.cli run-case "$CASE_DIR" --np 2 '
+                           '--skip-done --timeout 30.0\n')
     for bad in ({"partition": "debug\nrm -rf ~"}, {"time": "1#"},
                 {"sbatch_args": ["--mem=1G\necho"]}, {"job_name": "x\ny"}):
         with pytest.raises(SlitflowError):

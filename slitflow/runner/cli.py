@@ -17,6 +17,7 @@ from slitflow.runner.lock import StudyLock
 from slitflow.runner.plan import archived_cases, plan, select_cases
 from slitflow.runner.progress import Progress, hms, say
 from slitflow.runner.slurm import backend as slurm
+from slitflow.runner.status import read_status
 from slitflow.study.manifest import load_manifest
 
 
@@ -58,7 +59,20 @@ def add_parser(sub) -> None:
     rc = sub.add_parser("run-case", help=argparse.SUPPRESS,
                         description="Run or resume one case folder (used by batch backends).")
     case_runner.add_arguments(rc)
-    rc.set_defaults(func=case_runner.main_args)
+    rc.add_argument("--skip-done", action="store_true",
+                    help="exit 0 at once if the case is already done (batch tasks run again)")
+    rc.set_defaults(func=run_case)
+
+
+def run_case(args: argparse.Namespace) -> int:
+    """``slitflow run-case``, what a batch task runs. With ``--skip-done`` a case that is
+    already done is left alone, so that a job script submitted again redoes nothing."""
+    if args.skip_done and not args.fresh:
+        st = read_status(args.case_dir)
+        if st and st["state"] == "done":
+            print(f"slitflow: case {st.get('id') or args.case_dir.name} is already done")
+            return 0
+    return case_runner.main_args(args)
 
 
 def run(args: argparse.Namespace) -> int:
