@@ -5,17 +5,34 @@ Each worker is a thread supervising one LIGGGHTS process (its own process group)
 nothing and a signal reaches one place: SIGTERM/SIGINT set one stop event, every worker kills
 its LIGGGHTS group and records its case as ``pending``/``interrupted`` for the next run.
 
-The study is locked (:mod:`.lock`) and its cases planned (:mod:`.plan`) as for every backend.
+The study is locked and its cases planned by :func:`.backend.run_study`, as for every backend;
+:class:`LocalBackend` runs the plan and prints progress and the summary.
 """
 
 from __future__ import annotations
 
+import os
+import signal
+import sys
 import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from slitflow import liggghts
+from slitflow.errors import SlitflowError
+from slitflow.runner.backend import RunOptions
 from slitflow.runner.case_runner import run_case
+from slitflow.runner.plan import Plan
+from slitflow.runner.progress import Progress, hms, say
 from slitflow.runner.status import read_status
+
+
+def cores() -> int:
+    """The cores this process may use (its CPU affinity, not the machine's count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
 
 
 def run_pool(study_dir: Path, cases: list[dict], jobs: int, np: int = 1,
@@ -35,3 +52,71 @@ def run_pool(study_dir: Path, cases: list[dict], jobs: int, np: int = 1,
 
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
         return list(ex.map(one, cases))
+
+
+class LocalBackend:
+    """``slitflow run`` on this machine: the pool above, with live progress and a summary.
+
+    Exit codes: 0 all done, 1 a case failed, 130 interrupted (run again to resume), 2 a case
+    was refused because its folder may hold finished output (see :func:`.plan.plan`).
+    """
+
+    def check(self, options: RunOptions) -> None:
+        if options.np < 1:
+            raise SlitflowError("--np must be at least 1")
+        if options.jobs is not None and options.jobs < 1:
+            raise SlitflowError("--jobs must be at least 1")
+        if liggghts.binary() is None:
+            raise SlitflowError("liggghts not found: install the Debian package 'liggghts' "
+                                f"(or set ${liggghts.BINARY_ENV})")
+
+    def run(self, study_dir: Path, study: dict, planned: Plan, options: RunOptions) -> int:
+        todo, skipped = planned
+        jobs = options.jobs or max(1, cores() // options.np)
+        mode = "quiet" if options.quiet else "plain" if options.plain or not sys.stdout.isatty() \
+            else "live"
+        stop = threading.Event()
+        signalled = []
+
+        def handler(signum, _frame):
+            signalled.append(signum)
+            stop.set()
+        old = {s: signal.signal(s, handler) for s in (signal.SIGTERM, signal.SIGINT,
+                                                       signal.SIGHUP)}
+        try:
+            prog = Progress([c["id"] for c in todo], mode=mode, interval=options.interval,
+                            already={c["id"]: s for c, s in skipped})
+            if mode != "quiet":
+                name = study.get("name", study_dir)
+                say(f"study {name}: {len(todo)} to run, {len(skipped)} skipped "
+                    f"({', '.join(sorted({s for _, s in skipped}))})"
+                    if skipped else f"study {name}: {len(todo)} to run")
+                say(f"jobs {jobs}, {options.np} rank(s) per case")
+            with prog:
+                statuses = run_pool(study_dir, todo, jobs, np=options.np,
+                                    timeout=options.timeout, force=options.force,
+                                    progress=prog.update, stop=stop)
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+        return _summary(statuses, skipped, interrupted=bool(signalled))
+
+
+def _summary(statuses: list[dict], skipped: list[tuple[dict, str]], interrupted: bool) -> int:
+    """Print the run's summary and failures; the exit code of ``slitflow run``."""
+    n = {"done": 0, "failed": 0, "pending": 0}
+    for st in statuses:
+        n[st["state"]] = n.get(st["state"], 0) + 1
+    wall = sum(st.get("wall_time_s", 0.0) or 0.0 for st in statuses)
+    say(f"summary: {n['done']} done, {n['failed']} failed, {n['pending']} interrupted, "
+        f"{len(skipped)} skipped; case wall time {hms(wall)}")
+    for st in statuses:
+        if st["state"] == "failed":
+            say(f"  FAILED {st['id']} ({st['reason']}): {st.get('error')}")
+    if interrupted or n["pending"]:
+        print("interrupted: run the same command again to resume", file=sys.stderr)
+        return 130
+    if n["failed"]:
+        return 1
+    # a case refused because its status is unreadable while its output exists (see plan)
+    return 2 if any(state == "unknown" for _, state in skipped) else 0

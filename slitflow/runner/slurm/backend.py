@@ -1,17 +1,18 @@
-"""``slitflow run --backend slurm``: its options, and the submission it makes of them."""
+"""``slitflow run --backend slurm``: its options, and the backend that submits the plan."""
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
-from slitflow.runner.slurm.submit import submit
+from slitflow.runner.backend import RunOptions
+from slitflow.runner.plan import Plan
+from slitflow.runner.slurm.submit import check_options, submit
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The Slurm-only options of ``slitflow run`` (the shared --np, --case, --filter,
-    --retry-failed, --force, --timeout belong to the run parser)."""
-    p.add_argument("--backend", choices=("local", "slurm"), default="local",
-                   help="where to run: this machine (default) or a Slurm job array")
+    --retry-failed, --force, --timeout and --backend belong to the run parser)."""
     g = p.add_argument_group("Slurm backend (--backend slurm)")
     g.add_argument("--partition", help="Slurm partition (default: the cluster's default)")
     g.add_argument("--time", metavar="HH:MM:SS",
@@ -26,17 +27,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="write the job script and cases file without submitting")
 
 
-def run_args(args: argparse.Namespace) -> int:
-    """``slitflow run --backend slurm``: submit and print what was done."""
-    rec = submit(args.study_dir, cases=getattr(args, "case", None),
-                 filters=getattr(args, "filter", None), partition=args.partition,
-                 time=args.time, np=args.np, max_parallel=args.max_parallel,
-                 sbatch_args=args.sbatch_arg, retry_failed=getattr(args, "retry_failed", False),
-                 force=getattr(args, "force", False),
-                 case_timeout=getattr(args, "timeout", None), dry_run=args.dry_run)
-    for cid, why in rec.get("skipped", {}).items():
-        print(f"  skip {cid}: {why}")
-    if rec["cases"] and rec.get("cases_file"):
-        print(f"{len(rec['cases'])} case(s): {', '.join(rec['cases'])}")
-    print(rec["message"])
-    return 0
+class SlurmBackend:
+    """The planned cases as one job array; returns once Slurm has accepted it (exit 0)."""
+
+    def check(self, options: RunOptions) -> None:
+        check_options(options)
+
+    def run(self, study_dir: Path, study: dict, planned: Plan, options: RunOptions) -> int:
+        rec = submit(study_dir, study, planned, options)
+        for cid, why in rec.get("skipped", {}).items():
+            print(f"  skip {cid}: {why}")
+        if rec["cases"] and rec.get("cases_file"):
+            print(f"{len(rec['cases'])} case(s): {', '.join(rec['cases'])}")
+        print(rec["message"])
+        return 0

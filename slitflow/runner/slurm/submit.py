@@ -13,58 +13,47 @@ from pathlib import Path
 
 from slitflow.atomic import atomic_write_text
 from slitflow.errors import SlitflowError
-from slitflow.runner.lock import StudyLock
-from slitflow.runner.plan import plan, select_cases
+from slitflow.runner.backend import RunOptions
+from slitflow.runner.plan import Plan
 from slitflow.runner.slurm import client
 from slitflow.runner.slurm.job_script import check_sbatch_arg, render_script
 from slitflow.runner.slurm.job_states import ACTIVE, KILLED, query
 from slitflow.runner.slurm.records import cases_table, read_jobs, slurm_dir, write_jobs
 from slitflow.runner.status import now
-from slitflow.study.manifest import load_manifest
 
 _TIME = re.compile(r"^(\d+-)?\d+(:\d{1,2}){0,2}$|^\d+-\d+$")
 
 
-def submit(study_dir: Path, *, cases: list[str] | None = None,
-           filters: list[str] | None = None, partition: str | None = None,
-           time: str | None = None, np: int = 1, max_parallel: int | None = None,
-           sbatch_args: list[str] | tuple[str, ...] = (), retry_failed: bool = False,
-           force: bool = False, case_timeout: float | None = None,
-           dry_run: bool = False) -> dict:
-    """Write the job script and cases file of the selected, not-done cases and ``sbatch`` it
-    (not with ``dry_run``). Returns the submission record (``job_id`` None for a dry run)."""
-    study_dir = Path(study_dir).resolve()
-    study = load_manifest(study_dir)
-    if np < 1:
+def check_options(options: RunOptions) -> None:
+    """Refuse what sbatch would refuse later, or what this backend cannot do, before any file
+    is written: a missing sbatch (unless only a dry run), an unknown partition, a bad option."""
+    if options.archive is not None:
+        raise SlitflowError("--archive works with the local backend; with Slurm select the "
+                            "missing cases with --case")
+    if options.np < 1:
         raise SlitflowError("--np must be at least 1")
-    if max_parallel is not None and max_parallel < 1:
+    if options.max_parallel is not None and options.max_parallel < 1:
         raise SlitflowError("--max-parallel must be at least 1")
-    if time is not None and not _TIME.match(time):
-        raise SlitflowError(f"--time {time}: expected minutes, MM:SS, HH:MM:SS, D-HH or "
-                        f"D-HH:MM:SS")
-    for a in sbatch_args:
+    if options.time is not None and not _TIME.match(options.time):
+        raise SlitflowError(f"--time {options.time}: expected minutes, MM:SS, HH:MM:SS, D-HH "
+                            f"or D-HH:MM:SS")
+    for a in options.sbatch_arg:
         check_sbatch_arg(a)
-    have_slurm = shutil.which("sbatch") is not None
-    if not dry_run:
+    if not options.dry_run:
         client.tool("sbatch")
-    if partition and have_slurm:
-        client.check_partition(partition)
-    selected = select_cases(study, cases, filters)
-    if not selected:
-        raise SlitflowError("no case matches the selection")
-    with StudyLock(study_dir):  # not while a local `slitflow run` works on the study
-        return _submit(study_dir, study, selected, partition=partition, time=time, np=np,
-                       max_parallel=max_parallel, sbatch_args=sbatch_args,
-                       retry_failed=retry_failed, force=force, case_timeout=case_timeout,
-                       dry_run=dry_run, have_slurm=have_slurm)
+    if options.partition and shutil.which("sbatch") is not None:
+        client.check_partition(options.partition)
 
 
-def _submit(study_dir: Path, study: dict, selected: list[dict], *, partition, time, np,
-            max_parallel, sbatch_args, retry_failed, force, case_timeout, dry_run,
-            have_slurm) -> dict:
+def submit(study_dir: Path, study: dict, planned: Plan, options: RunOptions) -> dict:
+    """Write the job script and cases file of the planned cases that Slurm is not already
+    running and ``sbatch`` it (not with ``--dry-run``). The study lock must be held. Returns
+    the submission record (``job_id`` None for a dry run or when nothing is left to submit)."""
+    study_dir = Path(study_dir).resolve()
+    have_slurm = shutil.which("sbatch") is not None
     queried = query(study_dir) if have_slurm else {}
     busy = {cid for cid, q in queried.items() if q["slurm_state"] in ACTIVE}
-    todo, skipped = plan(study_dir, selected, retry_failed, force)
+    todo, skipped = list(planned.todo), list(planned.skipped)
     # a case Slurm killed (time limit, scancel, node failure) is resumable, whatever the
     # runner managed to write before the SIGKILL
     for c, state in list(skipped):
@@ -90,17 +79,18 @@ def _submit(study_dir: Path, study: dict, selected: list[dict], *, partition, ti
     table = sdir / f"cases_{n}.txt"
     atomic_write_text(table, cases_table(todo))
     atomic_write_text(script, render_script(
-        study_dir, n, todo, partition=partition, time=time, np=np, max_parallel=max_parallel,
-        sbatch_args=sbatch_args, fresh=force, case_timeout=case_timeout,
-        job_name=f"slitflow-{study.get('name', study_dir.name)}"))
+        study_dir, n, todo, partition=options.partition, time=options.time, np=options.np,
+        max_parallel=options.max_parallel, sbatch_args=options.sbatch_arg, fresh=options.force,
+        case_timeout=options.timeout, job_name=f"slitflow-{study.get('name', study_dir.name)}"))
     script.chmod(0o755)
     cmd = ["sbatch", "--parsable", str(script)]
     record.update(n=n, script=str(script), cases_file=str(table), submitted=now(),
-                  command=cmd, args={"partition": partition, "time": time, "np": np,
-                                     "max_parallel": max_parallel,
-                                     "sbatch_args": list(sbatch_args), "force": force,
-                                     "retry_failed": retry_failed})
-    if dry_run:
+                  command=cmd, args={"partition": options.partition, "time": options.time,
+                                     "np": options.np, "max_parallel": options.max_parallel,
+                                     "sbatch_args": list(options.sbatch_arg),
+                                     "force": options.force,
+                                     "retry_failed": options.retry_failed})
+    if options.dry_run:
         record["message"] = f"dry run: wrote {script} (submit it with: sbatch {script})"
         return record
     res = client.run(*cmd)

@@ -1,0 +1,69 @@
+"""Where a study's cases run: the one interface of the local and the Slurm backend.
+
+``slitflow run`` does the same for every backend before it hands over: it reads the study,
+lets the backend refuse options or a machine it cannot work with, selects the cases, locks
+the study and plans which cases to take on (:mod:`.plan`). Only then does the backend act, on
+the plan, with the study still locked, so that no two runners ever start the same case.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, Protocol
+
+from slitflow.errors import SlitflowError
+from slitflow.runner.lock import StudyLock
+from slitflow.runner.plan import Plan, archived_cases, plan, select_cases
+from slitflow.study.manifest import load_manifest
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """The options of ``slitflow run``; each backend reads the ones that concern it."""
+
+    np: int = 1
+    jobs: int | None = None
+    case: list[str] | None = None
+    filter: list[str] | None = None
+    retry_failed: bool = False
+    force: bool = False
+    archive: Path | None = None
+    timeout: float | None = None
+    plain: bool = False
+    quiet: bool = False
+    interval: float = 30.0
+    partition: str | None = None
+    time: str | None = None
+    max_parallel: int | None = None
+    sbatch_arg: list[str] = field(default_factory=list)
+    dry_run: bool = False
+
+    @classmethod
+    def from_namespace(cls, ns: Any) -> RunOptions:
+        """The options from parsed arguments whose names match the fields (argparse's)."""
+        return cls(**{f.name: getattr(ns, f.name) for f in fields(cls) if hasattr(ns, f.name)})
+
+
+class Backend(Protocol):
+    """Runs, or hands to a scheduler, the planned cases of a study."""
+
+    def check(self, options: RunOptions) -> None:
+        """Raise SlitflowError for options or a machine this backend cannot run with; called
+        before the study is locked or any case is touched."""
+
+    def run(self, study_dir: Path, study: dict, planned: Plan, options: RunOptions) -> int:
+        """Act on ``planned`` (the study lock is held) and return the exit code."""
+
+
+def run_study(study_dir: Path, backend: Backend, options: RunOptions) -> int:
+    """Check, select, lock, plan, and let ``backend`` run the plan."""
+    study = load_manifest(study_dir)
+    backend.check(options)
+    cases = select_cases(study, options.case, options.filter)
+    if not cases:
+        raise SlitflowError("no case matches the selection")
+    archived = archived_cases(options.archive)
+    with StudyLock(study_dir):
+        planned = plan(study_dir, cases, options.retry_failed, options.force, archived)
+        return backend.run(study_dir, study, planned, options)
