@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 
+from slitflow.errors import SlitflowError
 from tests.conftest import slitflow_cli
 from tests.slurm_cluster import SlurmUnavailable, slurm_cluster
 
@@ -70,25 +71,16 @@ def _prepare(tmp_path: Path, toml: str, name: str) -> Path:
     return out
 
 
-def _run_has_backend() -> bool:
-    return "--backend" in slitflow_cli("run", "--help").stdout
-
-
 def submit(study: Path, *args: str, env: dict) -> subprocess.CompletedProcess:
-    """`slitflow run STUDY --backend slurm ...` once the run command has it, the backend's own
-    entry point until then (same options)."""
-    if _run_has_backend():
-        return slitflow_cli("run", str(study), "--backend", "slurm", *args, env=env)
-    return subprocess.run([sys.executable, "-m", "slitflow.runner.slurm", "submit", str(study),
-                           *args], capture_output=True, text=True, env=env, timeout=120,
-                          stdin=subprocess.DEVNULL)
+    """`slitflow run STUDY --backend slurm ...`."""
+    return slitflow_cli("run", str(study), "--backend", "slurm", *args, env=env)
 
 
 def query(study: Path, env: dict) -> dict[str, dict]:
-    res = subprocess.run([sys.executable, "-m", "slitflow.runner.slurm", "status", str(study),
-                          "--json"], capture_output=True, text=True, env=env, timeout=60)
+    """What `slitflow status --json` says Slurm knows of each submitted case."""
+    res = slitflow_cli("status", str(study), "--json", env=env, timeout=60)
     assert res.returncode == 0, res.stderr
-    return {q["id"]: q for q in json.loads(res.stdout)}
+    return {st["id"]: st["slurm"] for st in json.loads(res.stdout) if "slurm" in st}
 
 
 def wait_final(study: Path, env: dict, ids: list[str], timeout: float, cluster) -> dict:
@@ -181,6 +173,16 @@ def test_study_as_job_array_matches_local_run(tmp_path, cluster):
     st = slitflow_cli("status", str(study))
     assert st.returncode == 0, st.stderr
 
+    # the job script submitted again by hand redoes nothing: every task finds its case done
+    before = {cid: (study / cid / "status.json").read_text() for cid in ids}
+    out = cluster.run("sbatch", "--parsable", "--wait", str(study / "slurm" / "array_1.sh"),
+                      timeout=120)
+    again_id = out.strip().split(";")[0]
+    for i, cid in enumerate(ids):
+        log = (study / "slurm" / "logs" / f"{again_id}_{i}.out").read_text()
+        assert f"slitflow: case {cid} is already done" in log, log
+    assert {cid: (study / cid / "status.json").read_text() for cid in ids} == before
+
 
 def _restarts(case: Path) -> list[Path]:
     return sorted((case / "restart").glob("restart_*.bin"))
@@ -256,3 +258,27 @@ def test_cancel_stops_queued_and_running_tasks(tmp_path, cluster):
     assert res.returncode == 0 and "no queued or running" in res.stdout, res.stdout
     res = slitflow_cli("cancel", str(tmp_path / "cancel_nothing"), env=cluster.env)
     assert res.returncode == 2
+
+
+def test_job_script_is_valid_bash_and_keeps_values_on_their_line(tmp_path):
+    """No cluster needed: the rendered script parses (``bash -n``), paths are shell-quoted, and
+    a value that would end its #SBATCH or comment line is refused, not written."""
+    from slitflow.runner.slurm.job_script import render_script
+
+    study = tmp_path / "study"
+    study.mkdir()
+    cases = [{"id": "a"}, {"id": "b", "dir": "b"}]
+    script = render_script(study, 3, cases, partition="debug", time="10", np=2,
+                           max_parallel=1, sbatch_args=["--mem=1G"], case_timeout=30,
+                           python="/opt/my env/bin/python")
+    res = subprocess.run(["bash", "-n"], input=script, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert "PYTHON='/opt/my env/bin/python'\n" in script
+    assert "#SBATCH --array=0-1%1\n#SBATCH --nodes=1\n" in script
+    assert "#SBATCH --mem=1G\n\nset -u\n" in script
+    assert script.endswith('\nexec "$PYTHON" -m slitflow.cli run-case "$CASE_DIR" --np 2 '
+                           '--skip-done --timeout 30.0\n')
+    for bad in ({"partition": "debug\nrm -rf ~"}, {"time": "1#"},
+                {"sbatch_args": ["--mem=1G\necho"]}, {"job_name": "x\ny"}):
+        with pytest.raises(SlitflowError):
+            render_script(study, 3, cases, **bad)

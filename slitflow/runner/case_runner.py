@@ -2,7 +2,7 @@
 
 This is the per-case logic shared by every backend: the local pool (:mod:`.local`) calls
 :func:`run_case` from worker threads, a Slurm array task will call it as
-``python -m slitflow.runner.case_runner CASE_DIR``. Everything it knows is on disk in the case
+``slitflow run-case CASE_DIR``. Everything it knows is on disk in the case
 folder (``case.json``, restart files, ``restart/book.txt``, ``status.json``), so any process on
 any host can pick a case up where the last one stopped.
 
@@ -12,21 +12,18 @@ LIGGGHTS runs in its own session (process group): stopping a case kills the whol
 
 from __future__ import annotations
 
-import argparse
 import os
 import queue
 import re
 import signal
 import socket
 import subprocess
-import sys
 import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
 
 from slitflow import liggghts
-from slitflow.errors import SlitflowError
 from slitflow.folders import CaseFolder, FolderError, rerun_refusal
 from slitflow.prepare.case import DECK, RESUME_DECK
 from slitflow.runner import resume
@@ -320,33 +317,3 @@ def install_stop_handlers(stop: threading.Event) -> None:
         stop.set()
     for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
         signal.signal(sig, handler)
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("case_dir", type=Path, help="case folder (holds case.json)")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks (default 1)")
-    p.add_argument("--timeout", type=float, default=None, help="wall-time limit [s]")
-    p.add_argument("--fresh", action="store_true", help="discard earlier output")
-
-
-def main_args(args: argparse.Namespace) -> int:
-    """Standalone run of one case; exit 0 done, 1 failed, 3 interrupted (resumable), 2 refused
-    (unreadable case.json, or unreadable status.json next to existing output)."""
-    stop = threading.Event()
-    install_stop_handlers(stop)
-    try:
-        st = run_case(args.case_dir, np=args.np, timeout=args.timeout, stop=stop,
-                      fresh=args.fresh)
-    except SlitflowError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(f"{st['id']}: {st['state']} ({st['reason']})"
-          + (f": {st['error']}" if st.get("error") else ""))
-    return {"done": 0, "failed": 1}.get(st["state"], 3)
-
-
-if __name__ == "__main__":
-    parser = argparse.ArgumentParser(prog="python -m slitflow.runner.case_runner",
-                                     description="Run or resume one slitflow case.")
-    add_arguments(parser)
-    sys.exit(main_args(parser.parse_args()))
