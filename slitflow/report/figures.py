@@ -20,6 +20,10 @@ from slitflow.atomic import atomic_write  # noqa: E402
 from slitflow.metrics.case import CaseResult  # noqa: E402
 
 FORMATS = ("png", "svg")
+# The same figure gives the same bytes (no date, fixed element ids), so a report regenerated
+# from unchanged data changes no file: archives under version control stay small.
+plt.rcParams["svg.hashsalt"] = "slitflow"
+_METADATA = {"png": {"Software": None}, "svg": {"Date": None}}
 
 
 def _save(fig, out: Path, name: str) -> list[Path]:
@@ -28,8 +32,9 @@ def _save(fig, out: Path, name: str) -> list[Path]:
     paths = []
     for ext in FORMATS:
         p = out / f"{name}.{ext}"
-        atomic_write(p, lambda tmp, ext=ext: fig.savefig(tmp, dpi=120, bbox_inches="tight",
-                                                         format=ext), suffix=f".{ext}")
+        atomic_write(p, lambda tmp, ext=ext: fig.savefig(
+            tmp, dpi=120, bbox_inches="tight", format=ext, metadata=_METADATA[ext]),
+            suffix=f".{ext}")
         paths.append(p)
     plt.close(fig)
     return paths
