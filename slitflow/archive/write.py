@@ -31,7 +31,7 @@ from slitflow.archive.layout import (
     write_case_file,
 )
 from slitflow.archive.read import ArchiveError, read_index
-from slitflow.atomic import atomic_write
+from slitflow.atomic import atomic_write, atomic_write_text
 from slitflow.folders import (
     CASE_FILES,
     STUDY_FILES,
@@ -66,14 +66,6 @@ class ArchiveSummary:
 
 def _now() -> str:
     return datetime.now(UTC).replace(microsecond=0).isoformat()
-
-
-def _atomic(path: Path, write) -> None:
-    atomic_write(path, write)
-
-
-def _atomic_text(path: Path, text: str) -> None:
-    _atomic(path, lambda p: p.write_text(text))
 
 
 def fingerprint(case_dir: Path, settings: dict, precision: str) -> dict:
@@ -165,10 +157,10 @@ def archive_study(study_dir: str | Path, out: str | Path, cfg: MetricsConfig = D
     settings = table_config(cfg)
     idx = _prepare_out(out, study, settings)
     summary = ArchiveSummary(out)
-    _atomic_text(out / "study.json", json.dumps(_merged_manifest(out, study), indent=2) + "\n")
+    atomic_write_text(out / "study.json", json.dumps(_merged_manifest(out, study), indent=2) + "\n")
     for name in ("study.toml", "metrics.csv"):
         if (study_dir / name).is_file():
-            _atomic(out / name, lambda p, n=name: shutil.copyfile(study_dir / n, p))
+            atomic_write(out / name, lambda p, n=name: shutil.copyfile(study_dir / n, p))
     for entry in study["cases"]:
         cid = entry["id"]
         if progress:
@@ -190,7 +182,7 @@ def archive_study(study_dir: str | Path, out: str | Path, cfg: MetricsConfig = D
                 continue
             kw = dict(precision=precision, fingerprint=fp, input_hash=entry.get("input_hash"),
                       extra={"source": str(study_dir.resolve()), "archived": _now()})
-            _atomic(target, lambda p, t=tables, kw=kw: write_case_file(p, t, **kw))
+            atomic_write(target, lambda p, t=tables, kw=kw: write_case_file(p, t, **kw))
             idx["cases"][cid] = {"file": f"{CASES}/{cid}.h5", "state": tables.state,
                                  "reason": tables.reason,
                                  "input_hash": entry.get("input_hash") or "",
@@ -210,7 +202,7 @@ def archive_study(study_dir: str | Path, out: str | Path, cfg: MetricsConfig = D
             idx["cases"].setdefault(cid, {"file": f"{CASES}/{cid}.h5"})["bytes"] = \
                 summary.sizes[cid]
         idx.update(updated=_now(), slitflow_version=__version__)
-        _atomic_text(out / INDEX, json.dumps(idx, indent=2) + "\n")
+        atomic_write_text(out / INDEX, json.dumps(idx, indent=2) + "\n")
     idx.update(updated=_now(), slitflow_version=__version__)
-    _atomic_text(out / INDEX, json.dumps(idx, indent=2) + "\n")
+    atomic_write_text(out / INDEX, json.dumps(idx, indent=2) + "\n")
     return summary

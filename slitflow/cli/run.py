@@ -43,7 +43,7 @@ def add_parser(sub) -> None:
                    help="seconds between progress summaries with --plain (default 30)")
     p.add_argument("--backend", choices=tuple(BACKENDS), default="local",
                    help="where to run: this machine (default) or a Slurm job array")
-    slurm.add_arguments(p)  # --partition --time --max-parallel --sbatch-arg --dry-run
+    _add_slurm_arguments(p)
     p.set_defaults(func=run)
 
     rc = sub.add_parser("run-case", help=argparse.SUPPRESS,
@@ -55,6 +55,23 @@ def add_parser(sub) -> None:
     rc.add_argument("--skip-done", action="store_true",
                     help="exit 0 at once if the case is already done (batch tasks run again)")
     rc.set_defaults(func=run_case)
+
+
+def _add_slurm_arguments(p: argparse.ArgumentParser) -> None:
+    """The Slurm-only options of ``slitflow run`` (the shared --np, --case, --filter,
+    --retry-failed, --force, --timeout and --backend belong to the run parser)."""
+    g = p.add_argument_group("Slurm backend (--backend slurm)")
+    g.add_argument("--partition", help="Slurm partition (default: the cluster's default)")
+    g.add_argument("--time", metavar="HH:MM:SS",
+                   help="time limit per case (array task); a task over it resumes on the "
+                        "next submission")
+    g.add_argument("--max-parallel", type=int, metavar="M",
+                   help="at most M array tasks at a time (the %%M throttle)")
+    g.add_argument("--sbatch-arg", action="append", default=[], metavar="OPT",
+                   help="extra sbatch option written into the script, e.g. "
+                        "--sbatch-arg=--account=proj (repeat)")
+    g.add_argument("--dry-run", action="store_true",
+                   help="write the job script and cases file without submitting")
 
 
 def run_case(args: argparse.Namespace) -> int:

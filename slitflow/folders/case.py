@@ -154,6 +154,17 @@ class CaseFolder:
             _need(p, steps, k, (int,), "case.json derived.steps")
         return data
 
+    def parameters(self):
+        """The case's resolved parameters as a typed :class:`slitflow.study.Case` (from
+        ``case.json``: its ``parameters`` sections and its ``case`` section)."""
+        from slitflow.study.typed import Case
+
+        cj = self.case_json()
+        params = cj.get("parameters")
+        if not isinstance(params, dict) or not isinstance(cj.get("case"), dict):
+            raise FolderError(self.case_json_path, "case.json: no 'parameters' or 'case' table")
+        return Case.from_dict({**params, "case": cj["case"]})
+
     def status(self) -> dict | None:
         """``status.json``, or ``None`` if the case has none (never run); :class:`FolderError`
         if it exists but cannot be read or has no valid ``state``."""

@@ -1,6 +1,6 @@
 """The writer of ``<case>/case.h5`` and of ``slitflow convert --to h5``.
 
-The new file is written next to the old one and moved into place with :func:`os.replace`, so a
+The new file is written next to the old one and moved into place by :mod:`slitflow.atomic`, so a
 reader never sees half a file; frames of unchanged sources are copied from the old file
 (:mod:`slitflow.io.h5_sources`). Layout: ``docs/hdf5-layout.md``.
 """
@@ -18,6 +18,7 @@ import h5py
 import numpy as np
 import pandas as pd
 
+from slitflow.atomic import atomic_write
 from slitflow.folders import read_json_object
 from slitflow.io.dump import Frame, iter_frames, resolve_dump_paths
 from slitflow.io.errors import DumpFormatError
@@ -155,7 +156,6 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
 
     created_parent = not out.parent.exists()
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
     steps: list[int] = []
     offsets: list[int] = []
     counts: list[int] = []
@@ -165,7 +165,7 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
     all_errors: list[dict] = []
     old_h5 = h5py.File(out, "r") if reusable else None
     cache = RowCache(old_h5) if old_h5 is not None else None
-    try:
+    def fill(tmp: Path) -> None:
         with h5py.File(tmp, "w") as h5:
             sink = ParticleSink(h5, compression)
 
@@ -186,7 +186,7 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
                         add(fr.timestep, fr.box, fr.columns, fr.natoms, f"{p}:{fr.line}")
                     errs = [e.to_dict() for e in reader.errors]
                     summary.notes += [t for t in reader.notes if t not in summary.notes]
-                    all_errors += errs
+                    all_errors.extend(errs)
                     for q in group:
                         summary.parsed_files.append(rel(q))
                         src_rows.append((rel(q), *stats[rel(q)], json.dumps(errs)))
@@ -206,7 +206,7 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
                     errs = [e.to_dict() for e in reader.errors]
                     summary.notes += [t for t in reader.notes if t not in summary.notes]
                     summary.parsed_files.append(key)
-                all_errors += errs
+                all_errors.extend(errs)
                 src_rows.append((key, *stats[key], json.dumps(errs)))
             sink.flush()
 
@@ -251,8 +251,9 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
             summary.n_frames = len(order)
             summary.n_rows = int(np.asarray(counts, dtype=np.int64)[order].sum()) if counts else 0
             summary.errors = errors
+    try:
+        atomic_write(out, fill, suffix=".h5")
     except BaseException:
-        tmp.unlink(missing_ok=True)
         if created_parent:  # leave nothing behind, not even the folder we made
             try:
                 out.parent.rmdir()
@@ -262,7 +263,6 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
     finally:
         if old_h5 is not None:
             old_h5.close()
-    os.replace(tmp, out)
     return summary
 
 

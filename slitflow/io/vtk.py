@@ -36,6 +36,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from slitflow.atomic import atomic_write_bytes
 from slitflow.io.dump import Frame
 
 __all__ = ["PvdSummary", "write_vtp", "write_pvd", "stl_to_vtp", "write_case_pvd"]
@@ -140,18 +141,15 @@ def write_vtp(path: str | os.PathLike, frame: Frame) -> Path:
     arrays as cell data; a particle frame one vertex per atom with point data.
     """
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     if frame.mesh_cells is not None and frame.mesh_points is not None:
         _, data = frame_point_data(frame)
         for c in ("x", "y", "z"):
             data.pop(c, None)
-        tmp.write_bytes(_xml_polydata(frame.mesh_points, {}, polys=frame.mesh_cells,
-                                      cell_data=data))
-        os.replace(tmp, path)
+        atomic_write_bytes(path, _xml_polydata(frame.mesh_points, {}, polys=frame.mesh_cells,
+                                               cell_data=data))
         return path
     pts, data = frame_point_data(frame)
-    tmp.write_bytes(_xml_polydata(pts, data))
-    os.replace(tmp, path)
+    atomic_write_bytes(path, _xml_polydata(pts, data))
     return path
 
 
@@ -171,9 +169,7 @@ def stl_to_vtp(stl: str | os.PathLike, out: str | os.PathLike) -> Path:
     # STL repeats vertices per facet; merge them so the surface is connected in ParaView
     uniq, inv = np.unique(np.round(mesh.points, 12), axis=0, return_inverse=True)
     out = Path(out)
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-    tmp.write_bytes(_xml_polydata(uniq, {}, polys=inv.reshape(-1)[tri]))
-    os.replace(tmp, out)
+    atomic_write_bytes(out, _xml_polydata(uniq, {}, polys=inv.reshape(-1)[tri]))
     return out
 
 

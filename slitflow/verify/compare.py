@@ -17,9 +17,10 @@ from __future__ import annotations
 import csv
 import io
 import math
-import os
 from dataclasses import dataclass, fields
 from pathlib import Path
+
+from slitflow.atomic import atomic_write_text
 
 CROSS_TOLERANCE = 0.005
 THEORY_TOLERANCE = 0.01
@@ -82,13 +83,6 @@ class Row:
         return {k: d[k] for k in COLUMNS}
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def to_csv(rows: list[Row]) -> str:
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
@@ -134,6 +128,7 @@ def to_markdown(rows: list[Row]) -> str:
 def write(rows: list[Row], out: Path) -> tuple[Path, Path]:
     out = Path(out)
     csv_path, md_path = out / "verify.csv", out / "verify.md"
-    _write_atomic(csv_path, to_csv(rows))
-    _write_atomic(md_path, "# slitflow verify\n\n" + to_markdown(rows))
+    csv_path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(csv_path, to_csv(rows))
+    atomic_write_text(md_path, "# slitflow verify\n\n" + to_markdown(rows))
     return csv_path, md_path

@@ -11,12 +11,12 @@ on each sphere (``store_force yes``, the per-atom property ``force_floor``) as `
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
 from slitflow import liggghts
+from slitflow.atomic import atomic_write_text
 from slitflow.io import read_frames
 from slitflow.liggghts import LiggghtsError
 from slitflow.prepare.deck import render, trusted
@@ -53,12 +53,6 @@ def deck_text(scn: Scenario) -> str:
     return render("verify/benchmark.j2", context)
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def _dump_table(path: Path, natoms: int, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
     """Timesteps and a (frames, natoms, len(names)) array of a ``dump custom``, rows by id."""
     frames = read_frames(path, threads=1)
@@ -85,7 +79,7 @@ def run_liggghts(scn: Scenario, workdir: Path) -> dict[str, np.ndarray]:
     """Run ``scn`` with the LIGGGHTS binary in ``workdir``; return its frames."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    _write_atomic(workdir / DECK, deck_text(scn))
+    atomic_write_text(workdir / DECK, deck_text(scn))
     dump, walldump = workdir / DUMP, workdir / WALLDUMP
     for old in (dump, walldump):
         if old.exists():
