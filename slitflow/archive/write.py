@@ -157,7 +157,8 @@ def archive_study(study_dir: str | Path, out: str | Path, cfg: MetricsConfig = D
     settings = table_config(cfg)
     idx = _prepare_out(out, study, settings)
     summary = ArchiveSummary(out)
-    atomic_write_text(out / "study.json", json.dumps(_merged_manifest(out, study), indent=2) + "\n")
+    atomic_write_text(out / STUDY_FILES["study_json"],
+                      json.dumps(_merged_manifest(out, study), indent=2) + "\n")
     for name in ("study.toml", "metrics.csv"):
         if (study_dir / name).is_file():
             atomic_write(out / name, lambda p, n=name: shutil.copyfile(study_dir / n, p))

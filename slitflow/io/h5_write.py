@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from slitflow.atomic import atomic_write
-from slitflow.folders import read_json_object
+from slitflow.folders import CASE_FILES, CaseFolder, read_json_object
 from slitflow.io.dump import Frame, iter_frames, resolve_dump_paths
 from slitflow.io.errors import DumpFormatError
 from slitflow.io.h5_layout import FORMAT, VERSION
@@ -267,7 +267,7 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
 
 
 def write_case_h5(case_dir: str | os.PathLike, out: str | os.PathLike | None = None, *,
-                  dump_glob: str = "post/particles_*.dump", timestep: float | None = None,
+                  dump_glob: str = CASE_FILES["dump"], timestep: float | None = None,
                   on_error: str = "warn", compression: str | None = "lzf",
                   force: bool = False) -> H5Summary:
     """Parse one case folder (docs/case-folder.md) into ``<case>/case.h5``, incrementally.
@@ -283,17 +283,16 @@ def write_case_h5(case_dir: str | os.PathLike, out: str | os.PathLike | None = N
     ``errors`` attribute and ``flagged`` is set; :attr:`H5Summary.flagged` tells the caller.
     """
     case = Path(case_dir)
+    folder = CaseFolder(case)
     params = None
-    cj = case / "case.json"
-    if cj.exists():
-        params = read_json_object(cj, "case.json")
+    if folder.case_json_path.exists():
+        params = read_json_object(folder.case_json_path, "case.json")
     try:
         dumps = resolve_dump_paths(str(case / dump_glob))
     except FileNotFoundError:
         dumps = []
-    return _write(Path(out) if out else case / "case.h5", dumps, base=case,
-                  series_path=case / "post/series.txt",
-                  passed_path=case / "post/passed_particles.txt", params=params,
+    return _write(Path(out) if out else folder.file("case_h5"), dumps, base=case,
+                  series_path=folder.series_path, passed_path=folder.passed_path, params=params,
                   extra_attrs=None, timestep=timestep, on_error=on_error,
                   compression=compression, force=force)
 

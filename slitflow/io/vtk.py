@@ -37,6 +37,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from slitflow.atomic import atomic_write_bytes
+from slitflow.folders import CASE_FILES
 from slitflow.io.dump import Frame
 
 __all__ = ["PvdSummary", "write_vtp", "write_pvd", "stl_to_vtp", "write_case_pvd"]
@@ -247,6 +248,6 @@ def write_case_pvd(case_dir: str | os.PathLike, out: str | os.PathLike | None = 
 
     case = Path(case_dir)
     res = write_case_h5(case)
-    stl = case / "meshes/barrier.stl"
-    return write_pvd(iter_h5_frames(res.path), Path(out) if out else case / "paraview",
+    stl = case / CASE_FILES["barrier"]
+    return write_pvd(iter_h5_frames(res.path), Path(out) if out else case / CASE_FILES["paraview"],
                      barrier_stl=stl if stl.exists() else None)

@@ -64,7 +64,7 @@ class CaseFiles:
         """Hash of all inputs (not of case.json's own volatile fields)."""
         h = hashlib.sha256()
         for name in sorted(self.files):
-            if name == "case.json":
+            if name == CASE_FILES["case_json"]:
                 continue
             h.update(name.encode())
             h.update(hashlib.sha256(self.files[name]).digest())
@@ -283,7 +283,8 @@ def build_case(case: dict) -> CaseFiles:
         manifest["files"]["settle"] = SETTLE_FILE
     cf.manifest = manifest
     manifest["input_hash"] = cf.digest()
-    cf.files["case.json"] = (json.dumps(manifest, indent=2, sort_keys=False) + "\n").encode()
+    cf.files[CASE_FILES["case_json"]] = (json.dumps(manifest, indent=2, sort_keys=False)
+                                         + "\n").encode()
     return cf
 
 

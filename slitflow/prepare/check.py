@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from slitflow import liggghts
+from slitflow.folders import CASE_FILES, OUTPUT_DIRS
 
 _END = re.compile(r"^variable end_step\s+equal\s+\S+", re.MULTILINE)
 _CHUNK = re.compile(r"^variable chunk\s+equal\s+\S+", re.MULTILINE)
@@ -46,20 +47,21 @@ def check_case(case_dir: Path, steps: int = 50, keep: Path | None = None,
     try:
         if work.exists():
             shutil.rmtree(work)
-        shutil.copytree(case_dir, work, ignore=shutil.ignore_patterns("post", "restart"))
-        (work / "post").mkdir()
-        (work / "restart").mkdir()
-        deck = work / "in.slitflow"
+        shutil.copytree(case_dir, work, ignore=shutil.ignore_patterns(*OUTPUT_DIRS))
+        for sub in OUTPUT_DIRS:
+            (work / sub).mkdir()
+        deck = work / CASE_FILES["deck"]
         deck.write_text(shortened_deck(deck.read_text(), steps))
         try:
-            proc = subprocess.run(liggghts.command("in.slitflow", "log.liggghts"), cwd=work,
+            cmd = liggghts.command(CASE_FILES["deck"], CASE_FILES["liggghts_log"])
+            proc = subprocess.run(cmd, cwd=work,
                                   capture_output=True, text=True, timeout=timeout,
                                   stdin=subprocess.DEVNULL)
         except subprocess.TimeoutExpired:
             return CheckResult(False, f"timed out after {timeout:g} s", "", work)
         out = proc.stdout + proc.stderr
         err = liggghts.first_error(out) or liggghts.first_error(
-            liggghts.read_text(work / "log.liggghts"))
+            liggghts.read_text(work / CASE_FILES["liggghts_log"]))
         ok = proc.returncode == 0 and err is None and liggghts.halt_line(out) is not None
         if not ok and err is None:
             err = f"liggghts exited with code {proc.returncode}"

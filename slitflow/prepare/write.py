@@ -16,7 +16,7 @@ from pathlib import Path
 
 from slitflow import __version__
 from slitflow.atomic import atomic_write_bytes
-from slitflow.folders import STUDY_FILES, CaseFolder, FolderError, read_json_object
+from slitflow.folders import OUTPUT_DIRS, STUDY_FILES, CaseFolder, FolderError, read_json_object
 from slitflow.prepare.case import CaseFiles, build_case, json_bytes
 from slitflow.study.load import StudyError
 from slitflow.study.sweep import expand
@@ -95,7 +95,7 @@ def _write_case(out: Path, cf: CaseFiles) -> None:
             p = tmp / name
             p.parent.mkdir(parents=True, exist_ok=True)
             p.write_bytes(data)
-        for sub in ("post", "restart"):
+        for sub in OUTPUT_DIRS:
             (tmp / sub).mkdir(exist_ok=True)
         final = out / cf.case_id
         if final.exists():

@@ -24,13 +24,13 @@ from collections.abc import Callable
 from pathlib import Path
 
 from slitflow import liggghts
-from slitflow.folders import CaseFolder, FolderError, rerun_refusal
+from slitflow.folders import CASE_FILES, CaseFolder, FolderError, rerun_refusal
 from slitflow.prepare.case import DECK, RESUME_DECK
 from slitflow.runner import resume
 from slitflow.runner.status import new_status, now, read_status, write_status
 
-LOG = "log.liggghts"
-RUN_LOG = "run.log"
+LOG = CASE_FILES["liggghts_log"]
+RUN_LOG = CASE_FILES["run_log"]
 TERM_GRACE = 5.0  # s between SIGTERM and SIGKILL of the LIGGGHTS process group
 PROGRESS_EVERY = 2.0  # s of wall time between progress writes to status.json
 
@@ -218,7 +218,7 @@ def run_case(case_dir: Path | str, np: int = 1, timeout: float | None = None,
     info = _case_info(case_dir)
     refusal = rerun_refusal(case_dir, force=fresh)
     if refusal:
-        raise FolderError(case_dir / "status.json", refusal.split(": ", 1)[1])
+        raise FolderError(CaseFolder(case_dir).status_path, refusal.split(": ", 1)[1])
     stop = stop or threading.Event()
     target, dt, chunk = info["steps"]["end"], info["dt"], info["steps"]["chunk"]
     status = read_status(case_dir) or new_status(info["id"])

@@ -25,9 +25,11 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
-BOOK = "restart/book.txt"
-SERIES = "post/series.txt"
-PASSED = "post/passed_particles.txt"
+from slitflow.folders import CASE_FILES, OUTPUT_DIRS, CaseFolder
+
+BOOK = CASE_FILES["restart_book"]
+SERIES = CASE_FILES["series"]
+PASSED = CASE_FILES["passed_particles"]
 _RESTART = re.compile(r"^restart_(\d+)\.bin$")
 _DUMP = re.compile(r"^particles_(\d+)\.dump$")
 
@@ -66,7 +68,7 @@ def read_book(case_dir: Path) -> dict[int, list[str]]:
 
 def restart_files(case_dir: Path) -> dict[int, Path]:
     out = {}
-    for p in (Path(case_dir) / "restart").glob("restart_*.bin"):
+    for p in CaseFolder(case_dir).restarts():
         m = _RESTART.match(p.name)
         if m and p.stat().st_size > 0:
             out[int(m.group(1))] = p
@@ -130,14 +132,14 @@ def truncate_to(case_dir: Path, point: ResumePoint) -> None:
         return n[0] <= point.passed_count
 
     _rewrite(case_dir / PASSED, first_n)
-    for p in (case_dir / "post").glob("particles_*.dump"):
+    for p in CaseFolder(case_dir).dumps():
         m = _DUMP.match(p.name)
         if m and int(m.group(1)) > s:
             p.unlink()
     for step, p in restart_files(case_dir).items():
         if step > s:
             p.unlink()
-    final = case_dir / "restart" / "final.bin"
+    final = CaseFolder(case_dir).final_restart_path
     if final.exists():
         final.unlink()
 
@@ -153,14 +155,12 @@ def tidy_headers(case_dir: Path) -> None:
 def clean_outputs(case_dir: Path) -> None:
     """Remove everything a run writes, for a fresh start."""
     case_dir = Path(case_dir)
-    for sub in ("post", "restart"):
+    folder = CaseFolder(case_dir)
+    for sub in OUTPUT_DIRS:
         d = case_dir / sub
         if d.exists():
             shutil.rmtree(d)
         d.mkdir()
-    for p in case_dir.glob("log.liggghts*"):
+    for p in folder.logs():
         p.unlink()
-    for name in ("run.log",):
-        p = case_dir / name
-        if p.exists():
-            p.unlink()
+    folder.file("run_log").unlink(missing_ok=True)

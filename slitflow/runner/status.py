@@ -13,8 +13,9 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from slitflow.atomic import atomic_write_text
+from slitflow.folders.case import CASE_FILES
 
-STATUS = "status.json"
+STATUS = CASE_FILES["status"]
 STATES = ("pending", "running", "done", "failed")
 
 
