@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import re
 import shutil
-import subprocess
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -53,19 +52,14 @@ def check_case(case_dir: Path, steps: int = 50, keep: Path | None = None,
         deck = work / CASE_FILES["deck"]
         deck.write_text(shortened_deck(deck.read_text(), steps))
         try:
-            cmd = liggghts.command(CASE_FILES["deck"], CASE_FILES["liggghts_log"])
-            proc = subprocess.run(cmd, cwd=work,
-                                  capture_output=True, text=True, timeout=timeout,
-                                  stdin=subprocess.DEVNULL)
-        except subprocess.TimeoutExpired:
-            return CheckResult(False, f"timed out after {timeout:g} s", "", work)
-        out = proc.stdout + proc.stderr
-        err = liggghts.first_error(out) or liggghts.first_error(
-            liggghts.read_text(work / CASE_FILES["liggghts_log"]))
-        ok = proc.returncode == 0 and err is None and liggghts.halt_line(out) is not None
-        if not ok and err is None:
-            err = f"liggghts exited with code {proc.returncode}"
-        return CheckResult(ok, err or "", out, work)
+            out = liggghts.run(CASE_FILES["deck"], work, log=CASE_FILES["liggghts_log"],
+                               timeout=timeout, output=CASE_FILES["out"])
+        except liggghts.LiggghtsError as exc:
+            out = liggghts.read_text(work / CASE_FILES["out"])
+            return CheckResult(False, liggghts.first_error(out) or str(exc), out, work)
+        if liggghts.halt_line(out) is None:
+            return CheckResult(False, "the deck ended without its SLITFLOW_HALT line", out, work)
+        return CheckResult(True, "", out, work)
     finally:
         if keep is None:
             shutil.rmtree(work, ignore_errors=True)
