@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.study is None and not args.preset:
         raise SlitflowError("prepare: give a study file or --preset NAME "
-                        "(see --list-presets)")
+                            "(see --list-presets)")
     study = load_study(args.study, args.preset)
     if args.show:
         print(study_to_toml(study), end="")

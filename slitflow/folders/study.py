@@ -35,7 +35,7 @@ def load_manifest(study_dir: str | Path) -> dict:
     path = Path(study_dir) / STUDY_FILES["study_json"]
     if not path.is_file():
         raise SlitflowError(f"{study_dir}: not a prepared study (no study.json); "
-                        f"run `slitflow prepare` first")
+                            f"run `slitflow prepare` first")
     try:
         data = read_json_object(path, "study.json")
     except FolderError as exc:
@@ -43,17 +43,17 @@ def load_manifest(study_dir: str | Path) -> dict:
     cases = data.get("cases")
     if not isinstance(cases, list):
         raise SlitflowError(f"{path}: study.json: field 'cases' is "
-                        f"{'missing' if 'cases' not in data else 'a ' + type(cases).__name__}, "
-                        f"expected a list; run `slitflow prepare` again to rewrite it")
+                            f"{'missing' if 'cases' not in data else 'a ' + type(cases).__name__}, "
+                            f"expected a list; run `slitflow prepare` again to rewrite it")
     seen: set[str] = set()
     for k, c in enumerate(cases):
         if not isinstance(c, dict) or not isinstance(c.get("id"), str) or not c["id"]:
             raise SlitflowError(f"{path}: study.json: case {k + 1} has no 'id' string; "
-                            f"run `slitflow prepare` again to rewrite it")
+                                f"run `slitflow prepare` again to rewrite it")
         d = c.get("dir", c["id"])
         if not isinstance(d, str) or not d or Path(d).is_absolute() or ".." in Path(d).parts:
             raise SlitflowError(f"{path}: study.json: case {c['id']!r}: 'dir' must be a folder "
-                            f"name inside the study, not {d!r}")
+                                f"name inside the study, not {d!r}")
         if c["id"] in seen:
             raise SlitflowError(f"{path}: study.json: case id {c['id']!r} appears twice")
         seen.add(c["id"])

@@ -32,7 +32,7 @@ def _match(case: dict, key: str, want: str) -> bool:
     field = ALIASES.get(key.lower(), key)
     if field not in case:
         raise SlitflowError(f"--filter {key}: unknown key; use one of "
-                        f"{', '.join(sorted(set(case) - {'dir', 'input_hash'}))} or theta, Sr")
+                            f"{', '.join(sorted(set(case) - {'dir', 'input_hash'}))} or theta, Sr")
     have = case[field]
     if isinstance(have, bool):
         return str(have).lower() == want.lower() or want == str(int(have))
@@ -52,7 +52,7 @@ def select_cases(study: dict, ids: list[str] | None, filters: list[str] | None) 
         unknown = [i for i in ids if i not in known]
         if unknown:
             raise SlitflowError(f"--case {', '.join(unknown)}: no such case "
-                            f"(known: {', '.join(sorted(known))})")
+                                f"(known: {', '.join(sorted(known))})")
         cases = [c for c in cases if c["id"] in ids]
     for f in filters or []:
         if "=" not in f:

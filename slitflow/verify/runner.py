@@ -36,7 +36,7 @@ def select(only: list[str] | None) -> list[Benchmark]:
     unknown = [n for n in only if n not in BENCHMARKS]
     if unknown:
         raise SlitflowError(f"verify --only: unknown benchmark(s) {', '.join(unknown)}; "
-                        f"known: {', '.join(sorted(BENCHMARKS))}")
+                            f"known: {', '.join(sorted(BENCHMARKS))}")
     return [BENCHMARKS[n] for n in only]
 
 

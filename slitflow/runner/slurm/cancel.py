@@ -25,7 +25,7 @@ def cancel(study_dir: Path, cases: list[str] | None = None) -> list[str]:
     jobs = [j for j in read_jobs(study_dir) if j.get("job_id")]
     if not jobs:
         raise SlitflowError(f"{study_dir}: no Slurm job recorded for this study "
-                        f"(slurm/{JOBS}); a local `slitflow run` is stopped with Ctrl-C")
+                            f"(slurm/{JOBS}); a local `slitflow run` is stopped with Ctrl-C")
     client.tool("scancel")
     q = query(study_dir)
     if cases:

@@ -28,7 +28,7 @@ def run(*cmd: str, timeout: float = 60) -> subprocess.CompletedProcess:
                               timeout=timeout, stdin=subprocess.DEVNULL)
     except subprocess.TimeoutExpired:
         raise SlitflowError(f"{cmd[0]} did not answer within {timeout:g} s: is slurmctld "
-                        f"reachable?") from None
+                            f"reachable?") from None
 
 
 def check_partition(partition: str) -> None:
@@ -36,8 +36,8 @@ def check_partition(partition: str) -> None:
     res = run("sinfo", "-h", "-o", "%P")
     if res.returncode != 0:
         raise SlitflowError(f"sinfo failed: {res.stderr.strip() or res.stdout.strip()} "
-                        f"(is slurmctld running and SLURM_CONF right?)")
+                            f"(is slurmctld running and SLURM_CONF right?)")
     known = [p.rstrip("*") for p in res.stdout.split()]
     if partition not in known:
         raise SlitflowError(f"Slurm partition '{partition}' does not exist "
-                        f"(partitions: {', '.join(known) or 'none'})")
+                            f"(partitions: {', '.join(known) or 'none'})")

@@ -82,7 +82,7 @@ def check_sbatch_arg(arg: str) -> str:
     """``arg`` if it is one sbatch option (``--mem=4G``); SlitflowError otherwise."""
     if not arg.startswith("-") or any(ch in arg for ch in "\n\r#"):
         raise SlitflowError(f"--sbatch-arg {arg!r}: expected one sbatch option such as "
-                        f"--mem=4G or --account=proj (no newline or '#')")
+                            f"--mem=4G or --account=proj (no newline or '#')")
     return arg
 
 
@@ -98,7 +98,7 @@ def render_script(study_dir: Path, n: int, cases: list[dict], *, partition: str 
     for p in (str(study_dir), str(sdir)):
         if any(ch.isspace() for ch in p):
             raise SlitflowError(f"{p}: Slurm's #SBATCH lines cannot hold a path with spaces; "
-                            f"move the study to a path without them")
+                                f"move the study to a path without them")
     context = {
         "study_name": name.removeprefix("slitflow-"), "n": n, "ncases": len(cases),
         "written": now(), "script": sdir / f"array_{n}.sh",

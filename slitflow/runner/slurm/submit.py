@@ -96,7 +96,7 @@ def submit(study_dir: Path, study: dict, planned: Plan, options: RunOptions) -> 
     res = client.run(*cmd)
     if res.returncode != 0:
         raise SlitflowError(f"sbatch refused {script}: "
-                        f"{(res.stderr or res.stdout).strip().splitlines()[-1:] or '?'}")
+                            f"{(res.stderr or res.stdout).strip().splitlines()[-1:] or '?'}")
     job_id = res.stdout.strip().split(";")[0]
     if not job_id.isdigit():
         raise SlitflowError(f"sbatch printed no job id: {res.stdout.strip()!r}")
