@@ -1,7 +1,10 @@
-"""Writing a file so that readers see either the old content or the new, never a part.
+"""Writing files so that readers see either the old content or the new, never a part.
 
-The content goes to a temporary file in the target's folder (same file system), which then
-replaces the target with ``os.replace`` (atomic on POSIX). ``tempfile.mkstemp`` creates the
+One file: the content goes to a temporary file in the target's folder (same file system), which
+then replaces the target with ``os.replace`` (atomic on POSIX). A set of files (a ParaView
+series, a case folder) is written into a staging folder beside its target and moved into place
+by :func:`move_staged` (pieces first, index files last) or swapped in whole by
+:func:`replace_folder`. ``tempfile.mkstemp`` creates the
 temporary file readable by its owner only; the result gets the mode a plain ``open`` would
 have given it (0666 less the umask), so archives and reports stay readable by others.
 """
@@ -9,6 +12,7 @@ have given it (0666 less the umask), so archives and reports stay readable by ot
 from __future__ import annotations
 
 import os
+import shutil
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -46,3 +50,25 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     """:func:`atomic_write` of ``data``."""
     atomic_write(path, lambda p: p.write_bytes(data))
+
+
+def move_staged(stage: Path, out: Path, names: list[str]) -> None:
+    """Move the files ``names`` (relative paths) from ``stage`` into ``out`` in the order given,
+    each with ``os.replace``: list the pieces before the index that names them, so a reader of
+    the index never meets a missing piece."""
+    for rel in names:
+        (out / rel).parent.mkdir(parents=True, exist_ok=True)
+        os.replace(stage / rel, out / rel)
+
+
+def replace_folder(new: Path, final: Path) -> None:
+    """Put the finished folder ``new`` (a sibling of ``final``) in the place of ``final``: the
+    old folder, if any, is renamed aside first and removed after, so ``final`` is at every
+    moment either the whole old folder or the whole new one (or briefly absent)."""
+    if final.exists():
+        trash = Path(tempfile.mkdtemp(prefix=f".{final.name}.old.", dir=final.parent))
+        final.rename(trash / "old")
+        new.rename(final)
+        shutil.rmtree(trash, ignore_errors=True)
+    else:
+        new.rename(final)

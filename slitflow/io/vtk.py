@@ -36,7 +36,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from slitflow.atomic import atomic_write_bytes
+from slitflow.atomic import atomic_write_bytes, move_staged
 from slitflow.folders import CASE_FILES
 from slitflow.io.dump import Frame
 
@@ -218,11 +218,8 @@ def write_pvd(frames: Iterable[Frame], out_dir: str | os.PathLike, *,
             summary.barrier = out / "barrier.vtp"
         # move into place: pieces first, series files last
         (out / name).mkdir(exist_ok=True)
-        for _, _, rel in entries:
-            os.replace(stage / rel, out / rel)
-        for extra in ("barrier.vtp", f"{name}.pvd", "case.pvd"):
-            if (stage / extra).exists():
-                os.replace(stage / extra, out / extra)
+        index = [x for x in ("barrier.vtp", f"{name}.pvd", "case.pvd") if (stage / x).exists()]
+        move_staged(stage, out, [rel for _, _, rel in entries] + index)
         keep = {Path(rel).name for _, _, rel in entries}
         for old in (out / name).glob(f"{name}_*.vtp"):  # pieces of an earlier, longer series
             if old.name not in keep:

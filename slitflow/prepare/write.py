@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from slitflow import __version__
-from slitflow.atomic import atomic_write_bytes
+from slitflow.atomic import atomic_write_bytes, replace_folder
 from slitflow.folders import OUTPUT_DIRS, STUDY_FILES, CaseFolder, FolderError, read_json_object
 from slitflow.prepare.case import CaseFiles, build_case, json_bytes
 from slitflow.study.load import StudyError
@@ -97,14 +97,7 @@ def _write_case(out: Path, cf: CaseFiles) -> None:
             p.write_bytes(data)
         for sub in OUTPUT_DIRS:
             (tmp / sub).mkdir(exist_ok=True)
-        final = out / cf.case_id
-        if final.exists():
-            trash = Path(tempfile.mkdtemp(prefix=f".{cf.case_id}.old.", dir=out))
-            final.rename(trash / "case")
-            tmp.rename(final)
-            shutil.rmtree(trash, ignore_errors=True)
-        else:
-            tmp.rename(final)
+        replace_folder(tmp, out / cf.case_id)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
