@@ -17,6 +17,8 @@ import os
 import re
 import shutil
 import subprocess
+import tempfile
+from functools import lru_cache
 from pathlib import Path
 
 from slitflow.errors import SlitflowError
@@ -97,6 +99,23 @@ def run(deck: str, cwd: str | os.PathLike, log: str = "log.liggghts",
 
 def _tail(text: str) -> str:
     return "\n".join(text.strip().splitlines()[-TAIL_LINES:])
+
+
+@lru_cache(maxsize=1)
+def version() -> str:
+    """The LIGGGHTS version line its binary prints (``not installed`` if there is none)."""
+    exe = binary()
+    if exe is None:
+        return "not installed"
+    try:
+        out = subprocess.run([exe, "-h", "-log", "none"], capture_output=True, text=True,
+                             timeout=20, stdin=subprocess.DEVNULL, cwd=tempfile.gettempdir())
+    except (OSError, subprocess.TimeoutExpired):
+        return "not installed"
+    for line in (out.stdout + out.stderr).splitlines():
+        if "LIGGGHTS" in line and ("Version" in line or "version" in line):
+            return line.strip()
+    return "unknown"
 
 
 def first_error(text: str) -> str | None:

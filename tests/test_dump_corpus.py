@@ -28,6 +28,7 @@ from pathlib import Path
 import h5py
 import pytest
 
+from slitflow import liggghts
 from slitflow.cli import main as slitflow_main
 
 pytestmark = [pytest.mark.liggghts]
@@ -112,11 +113,7 @@ def run_deck(rel: str, tmp: Path, how: str = "") -> tuple[Path, str]:
     for f in (work / "post").iterdir():
         if f.is_file():
             f.unlink()
-    cmd = ["liggghts", "-in", src.name]
-    if how == "mpi2":
-        cmd = ["mpirun", "--oversubscribe", "-np", "2"] + cmd
-        if os.geteuid() == 0:
-            cmd.insert(1, "--allow-run-as-root")
+    cmd = liggghts.command(src.name, "log.lammps", np=2 if how == "mpi2" else 1)
     res = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=120,
                          stdin=subprocess.DEVNULL)
     err = next((ln for ln in res.stdout.splitlines() if ln.startswith("ERROR")), "")

@@ -11,15 +11,13 @@ import hashlib
 import io
 import json
 import math
-import subprocess
 import tempfile
 from dataclasses import dataclass, field
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from slitflow import __version__, physics
+from slitflow import __version__, liggghts, physics
 from slitflow.folders.case import CASE_FILES
 from slitflow.prepare import deck
 from slitflow.prepare.barrier import Barrier, barrier_mesh, plane_mesh, write_stl
@@ -112,21 +110,6 @@ def _data_bytes(c: Case, pos: np.ndarray) -> bytes:
         f = Path(tmp) / "particles.data"
         write_data_file(f, pos, p.diameter, p.density, (g.length, g.width, top))
         return f.read_bytes()
-
-
-@lru_cache(maxsize=1)
-def liggghts_version() -> str:
-    """LIGGGHTS version as its binary reports it (or 'not installed')."""
-    try:
-        out = subprocess.run(["liggghts", "-h", "-log", "none"], capture_output=True,
-                             text=True, timeout=20, stdin=subprocess.DEVNULL,
-                             cwd=tempfile.gettempdir())
-    except (OSError, subprocess.TimeoutExpired):
-        return "not installed"
-    for line in (out.stdout + out.stderr).splitlines():
-        if "LIGGGHTS" in line and ("Version" in line or "version" in line):
-            return line.strip()
-    return "unknown"
 
 
 def barrier_text(b: Barrier) -> str:
@@ -252,7 +235,7 @@ def build_case(case: dict) -> CaseFiles:
     manifest = {
         "id": cf.case_id,
         "slitflow_version": __version__,
-        "liggghts_version": liggghts_version(),
+        "liggghts_version": liggghts.version(),
         "parameters": {k: v for k, v in case.items() if k != "case"},
         "case": case["case"],
         "derived": {
