@@ -27,3 +27,23 @@ def test_case_folder_doc_names_every_prepared_file(smoke_study):
     for p in case.rglob("*"):
         if p.is_file():
             assert p.name in text or str(p.relative_to(case)) in text, p
+
+
+def test_the_package_map_names_every_package_and_top_level_module():
+    import slitflow
+
+    root = Path(slitflow.__file__).parent
+    text = (DOCS / "architecture.md").read_text()
+    names = [f"slitflow/{p.name}/" for p in root.iterdir()
+             if p.is_dir() and (p / "__init__.py").exists()]
+    names += [f"slitflow/{p.name}" for p in root.glob("*.py") if p.name != "__init__.py"]
+    missing = [n for n in sorted(names) if f"`{n}`" not in text]
+    assert missing == [], f"docs/architecture.md does not map {missing}"
+
+
+def test_every_case_file_key_is_in_the_case_folder_doc():
+    from slitflow.folders import CASE_FILES
+
+    text = (DOCS / "case-folder.md").read_text()
+    for key, rel in CASE_FILES.items():
+        assert rel.split("/")[-1].split("*")[0] in text, (key, rel)
