@@ -49,6 +49,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="arch height = highest halted interval (default: contiguous from bed)")
     p.add_argument("--no-clog-arch", action="store_true",
                    help="jammed does not require a standing arch at the end")
+    p.add_argument("--pool", action="append", default=[], metavar="DIR",
+                   help="another study or archive whose finished cases with other packing "
+                        "seeds count as replicates of this study's (replicates.csv; repeat)")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     p.add_argument("--no-vtk", action="store_true", help="skip the ParaView files")
     p.add_argument("--no-h5", action="store_true", help="skip each case's case.h5")
@@ -80,8 +83,10 @@ def run(args) -> int:
     root = Path(args.study)
     load_manifest(root)  # one-line error (exit 2) when this is not a prepared study
     cfg = config_from_args(args)
+    for other in args.pool:
+        load_manifest(other)
     rep = build_report(root, cfg, figures=not args.no_figures, h5=not args.no_h5,
-                       vtk=not args.no_vtk, out=args.out)
+                       vtk=not args.no_vtk, out=args.out, pool=args.pool)
     df, dest = rep.metrics, rep.out
     if args.json:
         print(df.to_json(orient="records", indent=1))

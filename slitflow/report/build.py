@@ -12,6 +12,7 @@ import html
 import json
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,7 +24,7 @@ from slitflow.folders import load_manifest
 from slitflow.io.metrics_h5 import write_metrics_h5
 from slitflow.metrics.case import CaseResult
 from slitflow.metrics.config import DEFAULT, MetricsConfig
-from slitflow.metrics.study import compute_study, replicate_summary
+from slitflow.metrics.study import GROUP, compute_study, replicate_summary
 
 #: Columns shown in report.md (all of them are in metrics.csv).
 TABLE = [("case", "case"), ("slope", "θ [°]"), ("slit_over_r", "S/r"), ("t0", "t0 [s]"),
@@ -191,12 +192,46 @@ def _io_hooks(case_dir: Path, *, h5: bool, vtk: bool) -> list[str]:
     return flags
 
 
+def pooled_replicates(df: pd.DataFrame, pool: Sequence[str | Path], cfg: MetricsConfig
+                      ) -> tuple[pd.DataFrame, list[str]]:
+    """The finished cases of the studies or archives ``pool`` that are replicates of a case of
+    ``df`` (same slope, S/r, closed, model and rolling) with a packing seed ``df`` does not
+    have, and one note per pooled source.
+
+    Why: replicates are often run as a study of their own (new seeds only) beside the study
+    that holds the first seed; the clogging probability needs all of them together.
+    """
+    keys = set(map(tuple, df[df["state"] == "done"][GROUP + ["seed"]]
+                   .assign(slit_over_r=lambda d: d["slit_over_r"].astype(float).round(6))
+                   .itertuples(index=False)))
+    groups = {k[:-1] for k in keys}
+    frames, notes = [], []
+    for src in pool:
+        other, _ = compute_study(Path(src), cfg)
+        other = other[other["state"] == "done"].copy()
+        rounded = other["slit_over_r"].astype(float).round(6)
+        key = [tuple(r) for r in other[GROUP].assign(slit_over_r=rounded)
+               .itertuples(index=False)]
+        take = [k in groups and (*k, s) not in keys for k, s in zip(key, other["seed"],
+                                                                     strict=True)]
+        chosen = other[take]
+        frames.append(chosen)
+        notes.append(f"Replicates pooled from {src}: {len(chosen)} finished case(s) "
+                     f"({', '.join(chosen['case']) or 'none'}) share a slope, S/r, closed, "
+                     f"model and rolling with a case of this study and have another seed.")
+    pooled = pd.concat(frames, ignore_index=True) if frames else df.iloc[0:0]
+    return pooled, notes
+
+
 def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures: bool = True,
                  h5: bool = True, vtk: bool = True, progress=None,
-                 out: str | Path | None = None) -> ReportResult:
+                 out: str | Path | None = None,
+                 pool: Sequence[str | Path] = ()) -> ReportResult:
     """Compute every metric of a study (or an archive) and write the report files into ``out``
     (default: the study folder). From an archive the per-case ``case.h5`` and ParaView files
-    are not written (their dumps are not archived); everything else is the same."""
+    are not written (their dumps are not archived); everything else is the same. The finished
+    cases of the studies or archives ``pool`` that are further replicates of this study's cases
+    join the replicate statistics (``replicates.csv``) only (:func:`pooled_replicates`)."""
     from slitflow.archive.layout import is_archive
 
     root = Path(study_dir)
@@ -217,7 +252,9 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
                 if extra:
                     i = df.index[df["case"] == cid][0]
                     df.at[i, "flags"] = "; ".join(res.flags)
-    summary = replicate_summary(df, cfg)
+    pooled, pool_notes = pooled_replicates(df, pool, cfg) if pool else (df.iloc[0:0], [])
+    notes += pool_notes
+    summary = replicate_summary(pd.concat([df, pooled], ignore_index=True), cfg)
     rep = ReportResult(root, df, summary, results, notes=notes, out=dest, archive=archive)
     atomic_write_text(dest / "metrics.csv", df.to_csv(index=False))
     atomic_write_text(dest / "replicates.csv", summary.to_csv(index=False))
