@@ -169,3 +169,23 @@ def test_unfinished_cases_of_other_inputs_never_replace_archived_results(smoke_d
     plan = slitflow_cli("run", str(redo), "--archive", str(arch), "--quiet")
     assert plan.returncode == 0, plan.stderr
     assert "2 done" in plan.stdout, plan.stdout
+
+
+def test_status_of_an_archive_shows_the_archived_states(smoke_done, tmp_path):
+    study = shutil.copytree(smoke_done, tmp_path / "smoke")
+    arch = tmp_path / "arch"
+    assert slitflow_cli("archive", str(study), "--out", str(arch)).returncode == 0
+    res = slitflow_cli("status", str(arch), "--json")
+    assert res.returncode == 0, res.stderr
+    states = {r["id"]: r["state"] for r in json.loads(res.stdout)}
+    ids = [c["id"] for c in json.loads((study / "study.json").read_text())["cases"]]
+    assert states == {i: "done" for i in ids}
+    index = json.loads((arch / "archive.json").read_text())
+    index["cases"].pop(ids[0])
+    (arch / "archive.json").write_text(json.dumps(index))
+    res = slitflow_cli("status", str(arch), "--json")
+    assert {r["id"]: r["state"] for r in json.loads(res.stdout)}[ids[0]] == "pending"
+    (arch / "archive.json").write_text("{")
+    res = slitflow_cli("status", str(arch))
+    assert res.returncode == 2 and "archive.json" in res.stderr
+    assert "Traceback" not in res.stderr

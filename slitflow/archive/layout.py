@@ -34,7 +34,7 @@ import h5py
 import numpy as np
 import pandas as pd
 
-from slitflow.folders import FolderError, parse_json_object
+from slitflow.folders import STUDY_FILES, FolderError, parse_json_object
 from slitflow.metrics.tables import (
     CaseReadError,
     CaseTables,
@@ -46,7 +46,7 @@ from slitflow.metrics.tables import (
 FORMAT = "slitflow-archive"
 CASE_FORMAT = "slitflow-archive-case"
 VERSION = 1
-INDEX = "archive.json"
+INDEX = STUDY_FILES["archive_index"]
 CASES = "cases"
 #: Series columns always stored as float64 (the time axis and the mass balance).
 EXACT = frozenset({"time", "passed_mass"})

@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from slitflow.folders import CaseFolder, StudyFolder, load_manifest
+from slitflow.folders import CaseFolder, FolderError, StudyFolder, load_manifest, read_json_object
 from slitflow.runner.progress import hms
 
 ENDED = ("done", "failed", "unknown")
@@ -49,8 +49,26 @@ def _row(case_dir: Path, case_id: str) -> dict:
     return dict(read.status, id=str(read.status.get("id") or case_id))
 
 
+def _archived_rows(index: Path, study: dict) -> list[dict]:
+    """The states an archive (``slitflow archive``, ``docs/archive.md``) records, case by
+    case."""
+    cases = read_json_object(index, index.name).get("cases")
+    if not isinstance(cases, dict):
+        raise FolderError(index, f"{index.name}: field 'cases' is not a table")
+    out = []
+    for c in study["cases"]:
+        entry = cases.get(c["id"])
+        entry = entry if isinstance(entry, dict) else {}
+        out.append({"id": c["id"], "state": entry.get("state", "pending"),
+                    "reason": entry.get("reason") or ("archived" if entry else "not archived")})
+    return out
+
+
 def rows(study_dir: Path) -> list[dict]:
     study = load_manifest(study_dir)
+    index = StudyFolder(study_dir).file("archive_index")
+    if index.is_file():
+        return _archived_rows(index, study)
     out = [_row(Path(study_dir) / c.get("dir", c["id"]), c["id"]) for c in study["cases"]]
     from slitflow.runner import slurm
 

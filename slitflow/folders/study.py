@@ -26,6 +26,7 @@ STUDY_FILES = {
     "report_html": "report.html",
     "figures": "figures",
     "run_lock": ".slitflow-run.lock",
+    "archive_index": "archive.json",
     "slurm": "slurm",
 }
 
