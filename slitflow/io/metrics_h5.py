@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import h5py
+import numpy as np
 import pandas as pd
 
 from slitflow.atomic import atomic_write
@@ -47,19 +48,29 @@ def _table(g: h5py.Group, frame: pd.DataFrame) -> None:
             g.create_dataset(col, data=[str(x) for x in v], dtype=h5py.string_dtype())
 
 
+#: Long arrays (a 100 s series is 20000 rows) are stored gzip-compressed with the shuffle
+#: filter: a report of a 50-case study stays a few MB, and any HDF5 reader decompresses it.
+_COMPRESS = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
+
+
+def _array(g: h5py.Group, name: str, data) -> None:
+    data = np.asarray(data)
+    g.create_dataset(name, data=data, **(_COMPRESS if data.size > 256 else {}))
+
+
 def _case(g: h5py.Group, res: CaseResult) -> None:
     if res.arch is not None:
         a = g.create_group("arch")
-        a.create_dataset("centre_over_Hbar", data=res.arch.centre_over_H)
-        a.create_dataset("t_stop", data=res.arch.t_stop)
-        a.create_dataset("t_stop_minus_t0", data=res.arch.t_stop_minus_t0)
-        a.create_dataset("halted_end", data=res.arch.halted_end)
-        a.create_dataset("frame_time", data=res.arch.times)
-        a.create_dataset("halted", data=res.arch.halted_history)
+        _array(a, "centre_over_Hbar", res.arch.centre_over_H)
+        _array(a, "t_stop", res.arch.t_stop)
+        _array(a, "t_stop_minus_t0", res.arch.t_stop_minus_t0)
+        _array(a, "halted_end", res.arch.halted_end)
+        _array(a, "frame_time", res.arch.times)
+        _array(a, "halted", res.arch.halted_history)
     s = g.create_group("series")
     for col in SERIES:
         if col in res.series:
-            s.create_dataset(col, data=res.series[col].to_numpy(float))
+            _array(s, col, res.series[col].to_numpy(float))
 
 
 def write_metrics_h5(path: str | Path, metrics: pd.DataFrame, replicates: pd.DataFrame,
