@@ -135,27 +135,31 @@ def frame_point_data(frame: Frame) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     return pts, data
 
 
-def write_vtp(path: str | os.PathLike, frame: Frame) -> Path:
-    """Write one frame as a ``.vtp`` file (atomically) and return its path.
+def vtp_bytes(frame: Frame) -> bytes:
+    """One frame as the bytes of a ``.vtp`` file.
 
     A mesh frame (``dump mesh/stl``, ``mesh/vtk``) becomes its surface with the per-cell
     arrays as cell data; a particle frame one vertex per atom with point data.
     """
-    path = Path(path)
     if frame.mesh_cells is not None and frame.mesh_points is not None:
         _, data = frame_point_data(frame)
         for c in ("x", "y", "z"):
             data.pop(c, None)
-        atomic_write_bytes(path, _xml_polydata(frame.mesh_points, {}, polys=frame.mesh_cells,
-                                               cell_data=data))
-        return path
+        return _xml_polydata(frame.mesh_points, {}, polys=frame.mesh_cells, cell_data=data)
     pts, data = frame_point_data(frame)
-    atomic_write_bytes(path, _xml_polydata(pts, data))
+    return _xml_polydata(pts, data)
+
+
+def write_vtp(path: str | os.PathLike, frame: Frame) -> Path:
+    """Write one frame as a ``.vtp`` file (atomically, :func:`vtp_bytes`); returns its path."""
+    path = Path(path)
+    atomic_write_bytes(path, vtp_bytes(frame))
     return path
 
 
-def stl_to_vtp(stl: str | os.PathLike, out: str | os.PathLike) -> Path:
-    """Convert a (barrier) STL mesh into a ``.vtp`` triangle surface with shared vertices."""
+def stl_vtp_bytes(stl: str | os.PathLike) -> bytes:
+    """A (barrier) STL mesh as the bytes of a ``.vtp`` triangle surface with shared
+    vertices."""
     import warnings
 
     import meshio
@@ -169,8 +173,13 @@ def stl_to_vtp(stl: str | os.PathLike, out: str | os.PathLike) -> Path:
     tri = np.concatenate(tris)
     # STL repeats vertices per facet; merge them so the surface is connected in ParaView
     uniq, inv = np.unique(np.round(mesh.points, 12), axis=0, return_inverse=True)
+    return _xml_polydata(uniq, {}, polys=inv.reshape(-1)[tri])
+
+
+def stl_to_vtp(stl: str | os.PathLike, out: str | os.PathLike) -> Path:
+    """Convert a (barrier) STL mesh into a ``.vtp`` file (atomically, :func:`stl_vtp_bytes`)."""
     out = Path(out)
-    atomic_write_bytes(out, _xml_polydata(uniq, {}, polys=inv.reshape(-1)[tri]))
+    atomic_write_bytes(out, stl_vtp_bytes(stl))
     return out
 
 
@@ -203,7 +212,7 @@ def write_pvd(frames: Iterable[Frame], out_dir: str | os.PathLike, *,
             t = fr.time if fr.time is not None and not math.isnan(fr.time) else (
                 fr.timestep * timestep if timestep else float(fr.timestep))
             rel = f"{name}/{name}_{fr.timestep}.vtp"
-            write_vtp(stage / rel, fr)
+            (stage / rel).write_bytes(vtp_bytes(fr))  # the stage is private: no atomic writes
             entries.append((t, 0, rel))
             summary.times.append(t)
             summary.points.append(fr.natoms)
@@ -212,7 +221,7 @@ def write_pvd(frames: Iterable[Frame], out_dir: str | os.PathLike, *,
             raise ValueError("two frames have the same time; give the timestep or dedupe steps")
         (stage / f"{name}.pvd").write_text(_pvd(entries))
         if barrier_stl is not None:
-            stl_to_vtp(barrier_stl, stage / "barrier.vtp")
+            (stage / "barrier.vtp").write_bytes(stl_vtp_bytes(barrier_stl))
             both = [e for t, p, f in entries for e in ((t, p, f), (t, 1, "barrier.vtp"))]
             (stage / "case.pvd").write_text(_pvd(both))
             summary.barrier = out / "barrier.vtp"
