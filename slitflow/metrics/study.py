@@ -88,6 +88,12 @@ def fill_f0(df: pd.DataFrame) -> None:
             df.at[i, "F_over_F0"] = float(r["F_max_N"]) / f0
 
 
+def replicate_keys(df: pd.DataFrame) -> list[tuple]:
+    """The replicate group (:data:`GROUP`) of each row, S/r rounded as the summary rounds it."""
+    keyed = df[GROUP].assign(slit_over_r=df["slit_over_r"].astype(float).round(6))
+    return [tuple(r) for r in keyed.itertuples(index=False)]
+
+
 def replicate_summary(df: pd.DataFrame, cfg: MetricsConfig = DEFAULT) -> pd.DataFrame:
     """Per (slope, S/r, closed, model, rolling): n, mean/std of each metric, clogging probability
     (jammed replicates / finished replicates) with its Wilson interval (open barriers only)."""

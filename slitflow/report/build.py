@@ -24,7 +24,7 @@ from slitflow.folders import load_manifest
 from slitflow.io.metrics_h5 import write_metrics_h5
 from slitflow.metrics.case import CaseResult
 from slitflow.metrics.config import DEFAULT, MetricsConfig
-from slitflow.metrics.study import GROUP, compute_study, replicate_summary
+from slitflow.metrics.study import compute_study, replicate_keys, replicate_summary
 
 #: Columns shown in report.md (all of them are in metrics.csv).
 TABLE = [("case", "case"), ("slope", "θ [°]"), ("slit_over_r", "S/r"), ("t0", "t0 [s]"),
@@ -201,19 +201,15 @@ def pooled_replicates(df: pd.DataFrame, pool: Sequence[str | Path], cfg: Metrics
     Why: replicates are often run as a study of their own (new seeds only) beside the study
     that holds the first seed; the clogging probability needs all of them together.
     """
-    keys = set(map(tuple, df[df["state"] == "done"][GROUP + ["seed"]]
-                   .assign(slit_over_r=lambda d: d["slit_over_r"].astype(float).round(6))
-                   .itertuples(index=False)))
-    groups = {k[:-1] for k in keys}
+    done = df[df["state"] == "done"]
+    keys = set(zip(replicate_keys(done), done["seed"], strict=True))
+    groups = {k for k, _ in keys}
     frames, notes = [], []
     for src in pool:
         other, _ = compute_study(Path(src), cfg)
-        other = other[other["state"] == "done"].copy()
-        rounded = other["slit_over_r"].astype(float).round(6)
-        key = [tuple(r) for r in other[GROUP].assign(slit_over_r=rounded)
-               .itertuples(index=False)]
-        take = [k in groups and (*k, s) not in keys for k, s in zip(key, other["seed"],
-                                                                     strict=True)]
+        other = other[other["state"] == "done"]
+        take = [k in groups and (k, s) not in keys
+                for k, s in zip(replicate_keys(other), other["seed"], strict=True)]
         chosen = other[take]
         frames.append(chosen)
         notes.append(f"Replicates pooled from {src}: {len(chosen)} finished case(s) "
@@ -252,7 +248,7 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
                 if extra:
                     i = df.index[df["case"] == cid][0]
                     df.at[i, "flags"] = "; ".join(res.flags)
-    pooled, pool_notes = pooled_replicates(df, pool, cfg) if pool else (df.iloc[0:0], [])
+    pooled, pool_notes = pooled_replicates(df, pool, cfg)
     notes += pool_notes
     summary = replicate_summary(pd.concat([df, pooled], ignore_index=True), cfg)
     rep = ReportResult(root, df, summary, results, notes=notes, out=dest, archive=archive)
