@@ -52,6 +52,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--pool", action="append", default=[], metavar="DIR",
                    help="another study or archive whose finished cases with other packing "
                         "seeds count as replicates of this study's (replicates.csv; repeat)")
+    p.add_argument("--baseline", metavar="DIR", default=None,
+                   help="a study or archive to compare with: each case beside its case of the "
+                        "same slope, seed and open width (comparison.csv), and F0 from its "
+                        "closed barriers where this study has none")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     p.add_argument("--no-vtk", action="store_true", help="skip the ParaView files")
     p.add_argument("--no-h5", action="store_true", help="skip each case's case.h5")
@@ -83,16 +87,20 @@ def run(args) -> int:
     root = Path(args.study)
     load_manifest(root)  # one-line error (exit 2) when this is not a prepared study
     cfg = config_from_args(args)
-    for other in args.pool:
+    for other in args.pool + ([args.baseline] if args.baseline else []):
         load_manifest(other)
     rep = build_report(root, cfg, figures=not args.no_figures, h5=not args.no_h5,
-                       vtk=not args.no_vtk, out=args.out, pool=args.pool)
+                       vtk=not args.no_vtk, out=args.out, pool=args.pool,
+                       baseline=args.baseline)
     df, dest = rep.metrics, rep.out
     if args.json:
         print(df.to_json(orient="records", indent=1))
     done = int((df["state"] == "done").sum())
     print(f"report: {done}/{len(df)} cases done -> {dest / 'report.md'}, "
           f"{dest / 'metrics.csv'}")
+    if rep.comparison is not None:
+        print(f"  against {args.baseline}: {len(rep.comparison)} case(s) paired -> "
+              f"{dest / 'comparison.csv'}")
     if rep.archive:
         print("  from an archive: no case.h5 or ParaView files (the dumps are not archived)")
     for _, r in df[df["state"] != "done"].iterrows():

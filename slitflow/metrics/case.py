@@ -21,7 +21,8 @@ from slitflow.metrics.tables import CaseTables, case_geometry, read_case_folder,
 
 #: Order of the per-case columns in metrics.csv (the study-level ones are appended later).
 COLUMNS = [
-    "case", "slope", "slit_width", "slit_over_r", "closed", "replicate", "seed", "model",
+    "case", "slope", "slit_width", "slit_over_r", "slit_count", "slit_spacing", "open_width",
+    "closed", "replicate", "seed", "model",
     "rolling", "state", "reason", "t_end", "t0", "arch_height_over_Hbar", "pct_not_retained",
     "F_max_N", "F_max_N_avg", "F_max_N_ma", "M_max_x", "M_max_over", "M_max_over_avg",
     "F_over_F0", "F_over_Fst", "F_st_N", "F0_N", "t_lag", "t_lag_ma", "jammed", "passed_mass",
@@ -67,6 +68,18 @@ def blank_row(case_id: str, entry: dict | None = None) -> dict:
     return row
 
 
+def barrier_layout(cj: dict) -> dict:
+    """slit_count, slit_spacing [m] and open_width [m] (the summed width of the slits, 0 for a
+    closed barrier) of a case: what tells a one-slit barrier from a several-slit one of the same
+    slit width, and what makes barriers with different slit counts comparable."""
+    b = cj.get("parameters", {}).get("barrier", {}) or {}
+    c = cj["case"]
+    count = int(b.get("slit_count", 1))
+    spacing = float(b.get("slit_spacing", 0.0)) if count > 1 else 0.0
+    width = 0.0 if bool(c["closed"]) else count * float(c["slit_width"])
+    return {"slit_count": count, "slit_spacing": spacing, "open_width": width}
+
+
 def failed_result(case_id: str, entry: dict | None, state: str, reason: str) -> CaseResult:
     """A case that cannot be evaluated at all (unusable case.json, not in an archive, ...)."""
     row = blank_row(case_id, entry)
@@ -107,7 +120,8 @@ def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResu
     c, d = cj["case"], cj["derived"]
     row = blank_row(c["id"])
     row.update(slope=c["slope"], slit_width=c["slit_width"], slit_over_r=c["slit_over_r"],
-               closed=bool(c["closed"]), replicate=c.get("replicate", 1), seed=c.get("seed"),
+               **barrier_layout(cj), closed=bool(c["closed"]),
+               replicate=c.get("replicate", 1), seed=c.get("seed"),
                model=c.get("model"), rolling=c.get("rolling"),
                released_mass=d["released_mass"], state=t.state, reason=t.reason)
     flags = list(t.flags)

@@ -2,9 +2,10 @@
 
 F_0^N (paper Sec. 3, Fig. 6A) is the peak normal force of the *closed* barrier of the same slope
 and contact settings (model, rolling); with several closed replicates the one of the same
-replicate number is used, else their mean. Replicates (same slope, S/r, closed, model, rolling,
-different packing seed) give the mean and standard deviation of every metric and the clogging
-probability k/n with a Wilson interval.
+replicate number is used, else their mean. A study without its own closed barrier can take
+F_0 from a reference study's (:func:`fill_f0`). Replicates (same slope, S/r, slit count and
+spacing, closed, model, rolling, different packing seed) give the mean and standard deviation
+of every metric and the clogging probability k/n with a Wilson interval.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from slitflow.metrics.case import COLUMNS, CaseResult, failed_result, metrics_fr
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.tables import CaseReadError, read_case_folder
 
-GROUP = ["slope", "slit_over_r", "closed", "model", "rolling"]
+GROUP = ["slope", "slit_over_r", "slit_count", "slit_spacing", "closed", "model", "rolling"]
 #: Metrics averaged over replicates.
 NUMERIC = ["t0", "arch_height_over_Hbar", "pct_not_retained", "F_max_N", "F_max_N_avg",
            "F_max_N_ma", "M_max_x", "M_max_over", "M_max_over_avg", "F_over_F0", "F_over_Fst",
@@ -70,15 +71,33 @@ def compute_study(study_dir: str | Path, cfg: MetricsConfig = DEFAULT,
     return df, results
 
 
-def fill_f0(df: pd.DataFrame) -> None:
-    """F0_N and F_over_F0 in place, from the closed case of the same slope/model/rolling."""
+def _closed_cases(df: pd.DataFrame) -> pd.DataFrame:
     ok = df["state"] == "done"
-    closed = df[ok & df["closed"].astype(bool) & df["F_max_N"].notna()]
-    for i, r in df.iterrows():
-        same = closed[np.isclose(closed["slope"].astype(float), float(r["slope"]))
+    return df[ok & df["closed"].astype(bool) & df["F_max_N"].notna()]
+
+
+def fill_f0(df: pd.DataFrame, reference: pd.DataFrame | None = None) -> list[str]:
+    """F0_N and F_over_F0 in place, from the closed case of the same slope/model/rolling.
+
+    Where ``df`` has no such closed case, the one of ``reference`` (another study's metrics,
+    e.g. the single-slit study a several-slit study is compared with) is used. Returns the
+    cases whose F0 came from ``reference``.
+    """
+    own = _closed_cases(df)
+    other = _closed_cases(reference) if reference is not None else own.iloc[0:0]
+    borrowed = []
+
+    def matching(closed: pd.DataFrame, r) -> pd.DataFrame:
+        return closed[np.isclose(closed["slope"].astype(float), float(r["slope"]))
                       & (closed["model"] == r["model"]) & (closed["rolling"] == r["rolling"])]
+
+    for i, r in df.iterrows():
+        same = matching(own, r)
         if same.empty:
-            continue
+            same = matching(other, r)
+            if same.empty:
+                continue
+            borrowed.append(str(r["case"]))
         rep = same[same["replicate"] == r["replicate"]]
         f0 = float((rep if not rep.empty else same)["F_max_N"].mean())
         df.at[i, "F0_N"] = f0
@@ -86,21 +105,34 @@ def fill_f0(df: pd.DataFrame) -> None:
             df.at[i, "F_over_F0"] = 1.0
         elif f0 > 0 and not math.isnan(float(r["F_max_N"])):
             df.at[i, "F_over_F0"] = float(r["F_max_N"]) / f0
+    return borrowed
+
+
+#: The barrier layout of a table written before it had one: a single slit.
+ONE_SLIT = {"slit_count": 1, "slit_spacing": 0.0}
+
+
+def _with_layout(df: pd.DataFrame) -> pd.DataFrame:
+    missing = {k: v for k, v in ONE_SLIT.items() if k not in df}
+    return df.assign(**missing) if missing else df
 
 
 def replicate_keys(df: pd.DataFrame) -> list[tuple]:
     """The replicate group (:data:`GROUP`) of each row, S/r rounded as the summary rounds it."""
-    keyed = df[GROUP].assign(slit_over_r=df["slit_over_r"].astype(float).round(6))
+    df = _with_layout(df)
+    keyed = df[GROUP].assign(slit_over_r=df["slit_over_r"].astype(float).round(6),
+                             slit_spacing=df["slit_spacing"].astype(float).round(6))
     return [tuple(r) for r in keyed.itertuples(index=False)]
 
 
 def replicate_summary(df: pd.DataFrame, cfg: MetricsConfig = DEFAULT) -> pd.DataFrame:
     """Per (slope, S/r, closed, model, rolling): n, mean/std of each metric, clogging probability
     (jammed replicates / finished replicates) with its Wilson interval (open barriers only)."""
-    done = df[df["state"] == "done"].copy()
+    done = _with_layout(df[df["state"] == "done"].copy())
     if done.empty:
         return pd.DataFrame()
     done["slit_over_r"] = done["slit_over_r"].astype(float).round(6)
+    done["slit_spacing"] = done["slit_spacing"].astype(float).round(6)
     rows = []
     for key, g in done.groupby(GROUP, dropna=False, sort=True):
         r = dict(zip(GROUP, key, strict=True))

@@ -1,4 +1,5 @@
-"""Build a study's report: metrics.csv, replicates.csv, metrics.h5, figures, report.md/html.
+"""Build a study's report: metrics.csv, replicates.csv, metrics.h5, figures, report.md/html
+(and comparison.csv against a baseline study).
 
 Everything is written atomically (:mod:`slitflow.atomic`: a temporary file in the same folder,
 then :func:`os.replace`), so a reader never sees half a file even if the report is interrupted.
@@ -22,9 +23,10 @@ import pandas as pd
 from slitflow.atomic import atomic_write_text
 from slitflow.folders import load_manifest
 from slitflow.io.metrics_h5 import write_metrics_h5
+from slitflow.metrics.baseline import baseline_comparison
 from slitflow.metrics.case import CaseResult
 from slitflow.metrics.config import DEFAULT, MetricsConfig
-from slitflow.metrics.study import compute_study, replicate_keys, replicate_summary
+from slitflow.metrics.study import compute_study, fill_f0, replicate_keys, replicate_summary
 
 #: Columns shown in report.md (all of them are in metrics.csv).
 TABLE = [("case", "case"), ("slope", "θ [°]"), ("slit_over_r", "S/r"), ("t0", "t0 [s]"),
@@ -44,6 +46,7 @@ class ReportResult:
     notes: list[str] = field(default_factory=list)
     out: Path | None = None
     archive: bool = False
+    comparison: pd.DataFrame | None = None
 
     def __post_init__(self):
         self.out = self.study_dir if self.out is None else self.out
@@ -94,6 +97,20 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
                                  ("pct_not_retained_mean", "%nr mean"),
                                  ("pct_not_retained_std", "%nr std")])
             out.append("")
+    if rep.comparison is not None:
+        out += ["## Against the baseline", "",
+                "Each case beside the baseline's case of the same slope, packing seed and open "
+                "width (summed slit width): `comparison.csv`.", ""]
+        out += _md_table(rep.comparison, [
+            ("case", "case"), ("baseline_case", "baseline"), ("open_over_r", "open/r"),
+            ("slit_count", "slits"), ("slit_spacing", "spacing [m]"),
+            ("pct_not_retained", "%nr"), ("pct_not_retained_baseline", "%nr base"),
+            ("jammed", "jammed"), ("jammed_baseline", "jammed base"),
+            ("arch_height_over_Hbar", "H_arch/H_bar"),
+            ("arch_height_over_Hbar_baseline", "H_arch/H_bar base"),
+            ("F_over_F0", "F/F0"), ("F_over_F0_baseline", "F/F0 base"),
+            ("F_max_ratio", "F_max / F_max base")])
+        out.append("")
     out += ["## Skipped and flagged cases", ""]
     if skipped.empty and not flagged:
         out.append("None.")
@@ -195,8 +212,8 @@ def _io_hooks(case_dir: Path, *, h5: bool, vtk: bool) -> list[str]:
 def pooled_replicates(df: pd.DataFrame, pool: Sequence[str | Path], cfg: MetricsConfig
                       ) -> tuple[pd.DataFrame, list[str]]:
     """The finished cases of the studies or archives ``pool`` that are replicates of a case of
-    ``df`` (same slope, S/r, closed, model and rolling) with a packing seed ``df`` does not
-    have, and one note per pooled source.
+    ``df`` (same slope, S/r, slit count and spacing, closed, model and rolling) with a packing
+    seed ``df`` does not have, and one note per pooled source.
 
     Why: replicates are often run as a study of their own (new seeds only) beside the study
     that holds the first seed; the clogging probability needs all of them together.
@@ -213,8 +230,9 @@ def pooled_replicates(df: pd.DataFrame, pool: Sequence[str | Path], cfg: Metrics
         chosen = other[take]
         frames.append(chosen)
         notes.append(f"Replicates pooled from {src}: {len(chosen)} finished case(s) "
-                     f"({', '.join(chosen['case']) or 'none'}) share a slope, S/r, closed, "
-                     f"model and rolling with a case of this study and have another seed.")
+                     f"({', '.join(chosen['case']) or 'none'}) share a slope, S/r, slit count "
+                     f"and spacing, closed, model and rolling with a case of this study and "
+                     f"have another seed.")
     pooled = pd.concat(frames, ignore_index=True) if frames else df.iloc[0:0]
     return pooled, notes
 
@@ -222,12 +240,16 @@ def pooled_replicates(df: pd.DataFrame, pool: Sequence[str | Path], cfg: Metrics
 def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures: bool = True,
                  h5: bool = True, vtk: bool = True, progress=None,
                  out: str | Path | None = None,
-                 pool: Sequence[str | Path] = ()) -> ReportResult:
+                 pool: Sequence[str | Path] = (),
+                 baseline: str | Path | None = None) -> ReportResult:
     """Compute every metric of a study (or an archive) and write the report files into ``out``
     (default: the study folder). From an archive the per-case ``case.h5`` and ParaView files
     are not written (their dumps are not archived); everything else is the same. The finished
     cases of the studies or archives ``pool`` that are further replicates of this study's cases
-    join the replicate statistics (``replicates.csv``) only (:func:`pooled_replicates`)."""
+    join the replicate statistics (``replicates.csv``) only (:func:`pooled_replicates`).
+    With a ``baseline`` study or archive, each case is set beside the baseline's case of the
+    same open width (``comparison.csv``, :func:`~slitflow.metrics.baseline.baseline_comparison`)
+    and a slope without a closed barrier of its own takes F0 from the baseline's."""
     from slitflow.archive.layout import is_archive
 
     root = Path(study_dir)
@@ -248,16 +270,29 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
                 if extra:
                     i = df.index[df["case"] == cid][0]
                     df.at[i, "flags"] = "; ".join(res.flags)
+    comparison = None
+    if baseline is not None:
+        base, _ = compute_study(Path(baseline), cfg)
+        borrowed = fill_f0(df, base)
+        if borrowed:
+            notes.append(f"F0 of {len(borrowed)} case(s) from the closed barriers of {baseline} "
+                         "(this study has none at their slope).")
+        comparison = baseline_comparison(df, base)
+        notes.append(f"Baseline {baseline}: {len(comparison)} case(s) paired by slope, model, "
+                     "rolling, packing seed and open width.")
     pooled, pool_notes = pooled_replicates(df, pool, cfg)
     notes += pool_notes
     summary = replicate_summary(pd.concat([df, pooled], ignore_index=True), cfg)
-    rep = ReportResult(root, df, summary, results, notes=notes, out=dest, archive=archive)
+    rep = ReportResult(root, df, summary, results, notes=notes, out=dest, archive=archive,
+                       comparison=comparison)
     atomic_write_text(dest / "metrics.csv", df.to_csv(index=False))
+    if comparison is not None:
+        atomic_write_text(dest / "comparison.csv", comparison.to_csv(index=False))
     atomic_write_text(dest / "replicates.csv", summary.to_csv(index=False))
     write_metrics_h5(dest / "metrics.h5", df, summary, results, cfg)
     if figures:
         from slitflow.report.figures import all_figures
-        rep.figures = all_figures(df, results, summary, dest / "figures")
+        rep.figures = all_figures(df, results, summary, dest / "figures", comparison)
     md = render_markdown(rep, cfg)
     atomic_write_text(dest / "report.md", md)
     atomic_write_text(dest / "report.html", markdown_to_html(md, f"slitflow report {root.name}"))

@@ -197,7 +197,30 @@ def fig_case(res: CaseResult, out: Path) -> list[Path]:
     return _save(fig, out, f"case_{r['case']}")
 
 
-def all_figures(df, results, summary, out: Path) -> dict[str, list[Path]]:
+def fig_baseline(comparison: pd.DataFrame, out: Path) -> list[Path]:
+    """%nr and F_max^N / F_0^N of each case (filled) and of its baseline case of the same open
+    width (open marker, joined by a line) vs the open width over r, per slope."""
+    fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.6))
+    for i, (slope, g) in enumerate(comparison.groupby("slope", sort=True)):
+        g = g.sort_values("open_over_r")
+        colour = f"C{i}"
+        for ax, m in zip(axes, ("pct_not_retained", "F_over_F0"), strict=True):
+            ax.plot(g["open_over_r"], g[m], "o-", color=colour,
+                    label=f"θ = {slope:g}°, this study")
+            ax.plot(g["open_over_r"], g[f"{m}_baseline"], "o--", color=colour, mfc="none",
+                    label=f"θ = {slope:g}°, baseline")
+    for ax, lab in zip(axes, (r"$\%_{nr}$ [%]", r"$F^N_{max} / F^N_0$ [-]"), strict=True):
+        ax.set_xlabel("open width / r [-]")
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    fig.subplots_adjust(wspace=0.3)
+    return _save(fig, out, "baseline_comparison")
+
+
+def all_figures(df, results, summary, out: Path,
+                comparison: pd.DataFrame | None = None) -> dict[str, list[Path]]:
     """Every figure; returns {title: [png, svg]} in the order the report shows them."""
     figs = {
         "Arch height vs time of arching (paper Figs. 2-3)": fig_arch(df, results, out),
@@ -207,6 +230,8 @@ def all_figures(df, results, summary, out: Path) -> dict[str, list[Path]]:
         "Peak force vs time lag (paper Fig. 7)": fig_fmax_tlag(df, out),
         "Clogging probability (Wilson interval)": fig_clogging(summary, out),
     }
+    if comparison is not None and not comparison.empty:
+        figs["Against the baseline of the same open width"] = fig_baseline(comparison, out)
     for cid, res in results.items():
         if res.ok and res.series is not None:
             figs[f"Case {cid}"] = fig_case(res, out / "cases")
