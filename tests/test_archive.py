@@ -177,9 +177,15 @@ def test_status_of_an_archive_shows_the_archived_states(smoke_done, tmp_path):
     assert slitflow_cli("archive", str(study), "--out", str(arch)).returncode == 0
     res = slitflow_cli("status", str(arch), "--json")
     assert res.returncode == 0, res.stderr
-    states = {r["id"]: r["state"] for r in json.loads(res.stdout)}
+    rows = json.loads(res.stdout)
+    states = {r["id"]: r["state"] for r in rows}
     ids = [c["id"] for c in json.loads((study / "study.json").read_text())["cases"]]
     assert states == {i: "done" for i in ids}
+    # the run's own numbers come with the archived status.json
+    for r in rows:
+        own = json.loads((study / r["id"] / "status.json").read_text())
+        assert r["sim_time"] == own["sim_time"] > 0 and r["wall_time_s"] == own["wall_time_s"]
+    assert f"{rows[0]['sim_time']:.3f}" in slitflow_cli("status", str(arch)).stdout
     index = json.loads((arch / "archive.json").read_text())
     index["cases"].pop(ids[0])
     (arch / "archive.json").write_text(json.dumps(index))

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from slitflow.archive.layout import FORMAT, INDEX, case_file, read_attrs, read_case_file
 from slitflow.errors import SlitflowError
-from slitflow.folders import FolderError, read_json_object
+from slitflow.folders import FolderError, parse_json_object, read_json_object
 from slitflow.metrics.config import MetricsConfig
 from slitflow.metrics.tables import TABLE_SETTINGS, CaseTables
 
@@ -76,4 +76,21 @@ def archived_done(root: str | Path) -> dict[str, str]:
             continue
         if a.get("state") == "done":
             out[cid] = a.get("input_hash", "")
+    return out
+
+
+def archived_statuses(root: str | Path) -> dict[str, dict]:
+    """{case id: the status.json archived with the case} (sim time, wall time, restarts, ...),
+    read from each case file; a case whose file or stored status cannot be read is left out,
+    so the caller falls back to the index's state."""
+    idx = read_index(root)
+    out = {}
+    for cid in idx["cases"]:
+        path = case_file(root, cid)
+        try:
+            raw = read_attrs(path).get("status_json")
+            if raw:
+                out[cid] = parse_json_object(raw, path, "archived status.json")
+        except (OSError, ValueError, FolderError):
+            continue
     return out

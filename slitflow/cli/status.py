@@ -51,16 +51,20 @@ def _row(case_dir: Path, case_id: str) -> dict:
 
 def _archived_rows(index: Path, study: dict) -> list[dict]:
     """The states an archive (``slitflow archive``, ``docs/archive.md``) records, case by
-    case."""
+    case, with the sim time, wall time and restarts of the status.json archived with each."""
+    from slitflow.archive.read import archived_statuses
+
     cases = read_json_object(index, index.name).get("cases")
     if not isinstance(cases, dict):
         raise FolderError(index, f"{index.name}: field 'cases' is not a table")
+    stored = archived_statuses(index.parent)
     out = []
     for c in study["cases"]:
         entry = cases.get(c["id"])
         entry = entry if isinstance(entry, dict) else {}
-        out.append({"id": c["id"], "state": entry.get("state", "pending"),
-                    "reason": entry.get("reason") or ("archived" if entry else "not archived")})
+        st = {k: v for k, v in stored.get(c["id"], {}).items() if k != "progress"}
+        out.append(dict(st, id=c["id"], state=entry.get("state", "pending"),
+                        reason=entry.get("reason") or ("archived" if entry else "not archived")))
     return out
 
 
