@@ -12,7 +12,6 @@ from __future__ import annotations
 import html
 import json
 import math
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -137,53 +136,17 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
 
 
 def markdown_to_html(md: str, title: str) -> str:
-    """The small subset of Markdown that :func:`render_markdown` writes, as standalone HTML."""
-    body, table, code = [], [], False
+    """``report.md`` as a standalone HTML page (CommonMark plus tables, by markdown-it-py; raw
+    HTML in the text is escaped, not passed through)."""
+    from markdown_it import MarkdownIt
 
-    def inline(s: str) -> str:
-        s = html.escape(s)
-        s = re.sub(r"!\[([^\]]*)\]\(([^)]+)\)", r'<img alt="\1" src="\2" style="max-width:100%">',
-                   s)
-        s = re.sub(r"\[([^\]]*)\]\(([^)]+)\)", r'<a href="\2">\1</a>', s)
-        s = re.sub(r"\*\*([^*]+)\*\*", r"<b>\1</b>", s)
-        return re.sub(r"`([^`]+)`", r"<code>\1</code>", s)
-
-    def flush_table():
-        if table:
-            rows = [r for r in table if not re.fullmatch(r"\|(-+\|)+", r)]
-            h = "".join(f"<th>{inline(c.strip())}</th>" for c in rows[0].strip("|").split("|"))
-            b = "".join("<tr>" + "".join(f"<td>{inline(c.strip())}</td>"
-                                         for c in r.strip("|").split("|")) + "</tr>"
-                        for r in rows[1:])
-            body.append(f"<table><thead><tr>{h}</tr></thead><tbody>{b}</tbody></table>")
-            table.clear()
-
-    for line in md.splitlines():
-        if line.startswith("```"):
-            body.append("</pre>" if code else "<pre>")
-            code = not code
-            continue
-        if code:
-            body.append(html.escape(line))
-            continue
-        if line.startswith("|"):
-            table.append(line)
-            continue
-        flush_table()
-        if m := re.match(r"(#{1,6}) (.*)", line):
-            n = len(m.group(1))
-            body.append(f"<h{n}>{inline(m.group(2))}</h{n}>")
-        elif line.startswith("- "):
-            body.append(f"<li>{inline(line[2:])}</li>")
-        elif line.strip():
-            body.append(f"<p>{inline(line)}</p>")
-    flush_table()
+    body = MarkdownIt("commonmark", {"html": False}).enable("table").render(md)
     css = ("body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}"
            "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #ccc;"
-           "padding:2px 6px;text-align:right}pre{background:#f4f4f4;padding:.5em}")
+           "padding:2px 6px;text-align:right}pre{background:#f4f4f4;padding:.5em}"
+           "img{max-width:100%}")
     return (f"<!doctype html>\n<html><head><meta charset='utf-8'><title>{html.escape(title)}"
-            f"</title><style>{css}</style></head><body>\n" + "\n".join(body)
-            + "\n</body></html>\n")
+            f"</title><style>{css}</style></head><body>\n{body}</body></html>\n")
 
 
 def _io_hooks(case_dir: Path, *, h5: bool, vtk: bool) -> list[str]:
