@@ -10,6 +10,7 @@ import h5py
 import pandas as pd
 import pytest
 
+from slitflow.archive.write import LOCK
 from tests.conftest import prepared_study, slitflow_cli
 
 
@@ -40,8 +41,8 @@ def test_report_of_archive_equals_report_of_run_folder(smoke_done, tmp_path):
     res = slitflow_cli("archive", str(study), "--out", str(arch))
     assert res.returncode == 0, res.stderr
     assert "theta40_Sr4: written" in res.stdout
-    assert sorted(p.name for p in arch.iterdir()) == ["archive.json", "cases", "metrics.csv",
-                                                        "study.json", "study.toml"]
+    assert sorted(p.name for p in arch.iterdir() if p.name != LOCK) == [
+        "archive.json", "cases", "metrics.csv", "study.json", "study.toml"]
     for h5 in (arch / "cases").glob("*.h5"):
         assert h5.stat().st_size < 1_000_000
     with h5py.File(arch / "cases" / "theta40_Sr4.h5") as f:

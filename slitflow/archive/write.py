@@ -8,13 +8,19 @@ of several run folders of one study accumulate in one archive.
 
 Atomic: every file is written to a temp name in its final folder and moved into place with
 :func:`os.replace`; ``archive.json`` is rewritten after each case, so an interrupted archive is a
-consistent, smaller archive.
+consistent, smaller archive. Serial: an update holds ``.slitflow-archive.lock`` in the archive
+folder (``fcntl.flock``, released by the kernel if the process dies), so runners of several
+study folders can archive into one archive at the same time without losing an index entry.
 """
 
 from __future__ import annotations
 
+import fcntl
 import json
+import os
 import shutil
+from collections.abc import Collection, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -55,6 +61,22 @@ SOURCES = tuple(CASE_FILES[k] for k in ("case_json", "status", "liggghts_log", "
                                          "passed_particles"))
 
 
+#: The lock file an archive update holds (not part of the archive's content).
+LOCK = ".slitflow-archive.lock"
+
+
+@contextmanager
+def archive_lock(out: Path) -> Iterator[None]:
+    """Wait for, then hold, the exclusive lock of the archive folder ``out`` (created)."""
+    out.mkdir(parents=True, exist_ok=True)
+    fd = os.open(out / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)
+
+
 @dataclass
 class ArchiveSummary:
     """What :func:`archive_study` did, case by case (``written``/``unchanged``/``kept``/...)."""
@@ -81,18 +103,17 @@ def fingerprint(case_dir: Path, settings: dict, precision: str) -> dict:
     return {"files": files, "settings": settings, "precision": precision, "version": VERSION}
 
 
-def _prepare_out(out: Path, study: dict, settings: dict) -> dict:
-    """The archive's index (a new one for an empty or missing folder); refuses a folder that
-    is something else, another study, or was built with other table settings."""
+def check_target(out: Path, study: dict, settings: dict) -> dict | None:
+    """The index of the archive ``out`` (None if there is none yet) after checking that an
+    update of it by ``study`` with table ``settings`` can go ahead: ``out`` is missing, empty,
+    or an archive of this study made with the same settings."""
     if out.exists() and not out.is_dir():
         raise ArchiveError(f"{out}: exists and is not a folder")
     if not (out / INDEX).exists():
-        if out.exists() and any(out.iterdir()):
+        if out.exists() and any(p.name != LOCK for p in out.iterdir()):
             raise ArchiveError(f"{out}: exists, is not empty and is not a slitflow archive "
                                f"(no {INDEX}); choose another --out")
-        (out / CASES).mkdir(parents=True, exist_ok=True)
-        return {"format": FORMAT, "version": VERSION, "study": study.get("name"),
-                "table_config": settings, "cases": {}}
+        return None
     idx = read_index(out)
     if idx.get("study") != study.get("name"):
         raise ArchiveError(f"{out}: archive of study {idx.get('study')!r}, not "
@@ -100,7 +121,17 @@ def _prepare_out(out: Path, study: dict, settings: dict) -> dict:
     if idx.get("table_config") != settings:
         raise ArchiveError(f"{out}: archived with table settings {idx.get('table_config')}, "
                            f"not {settings}; archive into a new --out")
-    (out / CASES).mkdir(exist_ok=True)
+    return idx
+
+
+def _prepare_out(out: Path, study: dict, settings: dict) -> dict:
+    """The archive's index (a new one for an empty or missing folder); refuses a folder that
+    is something else, another study, or was built with other table settings."""
+    idx = check_target(out, study, settings)
+    (out / CASES).mkdir(parents=True, exist_ok=True)
+    if idx is None:
+        return {"format": FORMAT, "version": VERSION, "study": study.get("name"),
+                "table_config": settings, "cases": {}}
     return idx
 
 
@@ -146,14 +177,26 @@ def _status_only(case_dir: Path, settings: dict) -> CaseTables:
 
 
 def archive_study(study_dir: str | Path, out: str | Path, cfg: MetricsConfig = DEFAULT, *,
-                  precision: str = "compact", progress=None) -> ArchiveSummary:
-    """Archive (or update the archive of) every case of ``study_dir`` into ``out``."""
+                  precision: str = "compact", progress=None,
+                  only: Collection[str] | None = None) -> ArchiveSummary:
+    """Archive (or update the archive of) every case of ``study_dir`` (or only the case ids
+    ``only``) into ``out``, holding the archive's lock."""
     if precision not in PRECISIONS:
         raise ArchiveError(f"--precision {precision}: use one of {', '.join(PRECISIONS)}")
     study_dir, out = Path(study_dir), Path(out)
     study = load_manifest(study_dir)
     if out.resolve() == study_dir.resolve():
         raise ArchiveError(f"{out}: the archive must be another folder than the study")
+    if not (out / LOCK).exists():
+        # refuse a foreign folder before the lock file is put into it; a folder with the lock
+        # file is an archive being made, checked under the lock
+        check_target(out, study, table_config(cfg))
+    with archive_lock(out):
+        return _archive(study_dir, study, out, cfg, precision, progress, only)
+
+
+def _archive(study_dir: Path, study: dict, out: Path, cfg: MetricsConfig, precision: str,
+             progress, only: Collection[str] | None) -> ArchiveSummary:
     settings = table_config(cfg)
     idx = _prepare_out(out, study, settings)
     summary = ArchiveSummary(out)
@@ -164,6 +207,8 @@ def archive_study(study_dir: str | Path, out: str | Path, cfg: MetricsConfig = D
             atomic_write(out / name, lambda p, n=name: shutil.copyfile(study_dir / n, p))
     for entry in study["cases"]:
         cid = entry["id"]
+        if only is not None and cid not in only:
+            continue
         if progress:
             progress(cid)
         case_dir = study_dir / entry.get("dir", cid)

@@ -33,6 +33,9 @@ def add_parser(sub) -> None:
                    help="run all selected cases again from the start, discarding their output")
     p.add_argument("--archive", type=Path, default=None, metavar="DIR",
                    help="skip the cases this archive (slitflow archive) holds as done")
+    p.add_argument("--update-archive", action="store_true",
+                   help="with --archive: archive each case into DIR as soon as it is done "
+                        "(DIR is created if needed; local backend)")
     p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
                    help="wall-time limit per case; a case over it is marked failed")
     out = p.add_mutually_exclusive_group()

@@ -29,6 +29,7 @@ class RunOptions:
     retry_failed: bool = False
     force: bool = False
     archive: Path | None = None
+    update_archive: bool = False
     timeout: float | None = None
     plain: bool = False
     quiet: bool = False
@@ -63,7 +64,18 @@ def run_study(study_dir: Path, backend: Backend, options: RunOptions) -> int:
     cases = select_cases(study, options.case, options.filter)
     if not cases:
         raise SlitflowError("no case matches the selection")
-    archived = archived_cases(options.archive)
+    if options.update_archive:
+        if options.archive is None:
+            raise SlitflowError("--update-archive needs --archive DIR (the archive to update)")
+        from slitflow.archive.write import check_target
+        from slitflow.metrics.config import DEFAULT
+        from slitflow.metrics.tables import table_config
+        if check_target(Path(options.archive), study, table_config(DEFAULT)) is None:
+            archived = {}  # a new archive: the first finished case creates it
+        else:
+            archived = archived_cases(options.archive)
+    else:
+        archived = archived_cases(options.archive)
     with StudyLock(study_dir):
         planned = plan(study_dir, cases, options.retry_failed, options.force, archived)
         return backend.run(study_dir, study, planned, options)

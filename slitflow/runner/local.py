@@ -37,8 +37,9 @@ def cores() -> int:
 
 def run_pool(study_dir: Path, cases: list[dict], jobs: int, np: int = 1,
              timeout: float | None = None, force: bool = False, progress=None,
-             stop: threading.Event | None = None) -> list[dict]:
-    """Run ``cases`` ``jobs`` at a time; returns their final statuses (in ``cases`` order)."""
+             stop: threading.Event | None = None, on_done=None) -> list[dict]:
+    """Run ``cases`` ``jobs`` at a time; returns their final statuses (in ``cases`` order).
+    ``on_done(case_entry)`` is called in the case's worker as soon as it is done."""
     stop = stop or threading.Event()
 
     def one(c):
@@ -47,8 +48,11 @@ def run_pool(study_dir: Path, cases: list[dict], jobs: int, np: int = 1,
                 "id": c["id"], "state": "pending", "reason": "interrupted"}
         if progress:
             progress({"id": c["id"], "state": "running", "step": 0})
-        return run_case(Path(study_dir) / c.get("dir", c["id"]), np=np, timeout=timeout,
-                        progress_cb=progress, stop=stop, fresh=force)
+        st = run_case(Path(study_dir) / c.get("dir", c["id"]), np=np, timeout=timeout,
+                      progress_cb=progress, stop=stop, fresh=force)
+        if on_done is not None and st.get("state") == "done":
+            on_done(c)
+        return st
 
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
         return list(ex.map(one, cases))
@@ -92,14 +96,33 @@ class LocalBackend:
                     f"({', '.join(sorted({s for _, s in skipped}))})"
                     if skipped else f"study {name}: {len(todo)} to run")
                 say(f"jobs {jobs}, {options.np} rank(s) per case")
+            on_done = (_archiver(study_dir, options.archive, prog.note)
+                       if options.update_archive else None)
             with prog:
                 statuses = run_pool(study_dir, todo, jobs, np=options.np,
                                     timeout=options.timeout, force=options.force,
-                                    progress=prog.update, stop=stop)
+                                    progress=prog.update, stop=stop, on_done=on_done)
         finally:
             for s, h in old.items():
                 signal.signal(s, h)
         return _summary(statuses, skipped, interrupted=bool(signalled))
+
+
+def _archiver(study_dir: Path, archive: Path, note):
+    """``on_done`` that archives the finished case into ``archive`` at once, so a run that is
+    stopped later (or a machine that is lost) keeps it. A failed archive update is reported,
+    not raised: the run goes on and ``slitflow archive`` can be run again by hand."""
+    from slitflow.archive.write import archive_study
+
+    def on_done(case: dict) -> None:
+        cid = case["id"]
+        try:
+            s = archive_study(study_dir, archive, only=[cid])
+            note(f"{cid} archived -> {archive} ({s.actions.get(cid, 'not listed')})")
+        except (SlitflowError, OSError) as exc:
+            note(f"{cid} NOT archived into {archive}: {exc}; run `slitflow archive "
+                 f"{study_dir} --out {archive}` by hand")
+    return on_done
 
 
 def _summary(statuses: list[dict], skipped: list[tuple[dict, str]], interrupted: bool) -> int:

@@ -85,6 +85,15 @@ class Progress:
                 self._last_plain = time.monotonic()
                 self._print_running()
 
+    def note(self, line: str) -> None:
+        """A one-line message from a worker (e.g. a case archived), time-stamped; above the
+        live table, or as a plain line; nothing when quiet."""
+        line = f"[{hms(time.monotonic() - self.t0)}] {line}"
+        if self._live is not None:
+            self._live.console.print(line, markup=False, highlight=False)
+        else:
+            self._emit(line)
+
     def counts(self) -> dict[str, int]:
         out = {"queued": 0, "running": 0, "done": 0, "failed": 0, "pending": 0}
         for c in self.cases.values():
