@@ -54,7 +54,8 @@ def test_report_writes_table_figures_and_lists_skipped_and_flagged(smoke_ran, tm
                  "fig_clogging_probability", "cases/case_theta40_closed"):
         png = study / "figures" / f"{name}.png"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
-        assert (study / "figures" / f"{name}.svg").stat().st_size > 1000
+        svg = study / "figures" / f"{name}.svg"
+        assert svg.stat().st_size > 1000 if not name.startswith("cases/") else not svg.exists()
     with h5py.File(study / "metrics.h5") as h5:
         assert h5["metrics/F_max_N"].shape == (3,)
         assert h5["cases/theta40_Sr4/arch/t_stop"].shape == (10,)

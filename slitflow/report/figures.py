@@ -26,11 +26,11 @@ plt.rcParams["svg.hashsalt"] = "slitflow"
 _METADATA = {"png": {"Software": None}, "svg": {"Date": None}}
 
 
-def _save(fig, out: Path, name: str) -> list[Path]:
+def _save(fig, out: Path, name: str, formats: tuple[str, ...] = FORMATS) -> list[Path]:
     """Save atomically (temp file + os.replace) in every format; returns the PNG first."""
     out.mkdir(parents=True, exist_ok=True)
     paths = []
-    for ext in FORMATS:
+    for ext in formats:
         p = out / f"{name}.{ext}"
         atomic_write(p, lambda tmp, ext=ext: fig.savefig(
             tmp, dpi=120, bbox_inches="tight", format=ext, metadata=_METADATA[ext]),
@@ -176,7 +176,9 @@ def fig_clogging(summary: pd.DataFrame, out: Path) -> list[Path]:
 
 
 def fig_case(res: CaseResult, out: Path) -> list[Path]:
-    """Per case: barrier normal force (raw and moving average) and passed mass vs time."""
+    """Per case: barrier normal force (raw and moving average) and passed mass vs time, as PNG
+    only: a vector copy of a 20 000-sample series is three times the PNG's size, and a study
+    of 50 cases would carry 7 MB of them."""
     s = res.series
     r = res.row
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.5, 5), sharex=True)
@@ -194,7 +196,7 @@ def fig_case(res: CaseResult, out: Path) -> list[Path]:
     a2.set_ylabel("passed mass [kg]")
     a2.legend(fontsize=8)
     a2.grid(alpha=0.3)
-    return _save(fig, out, f"case_{r['case']}")
+    return _save(fig, out, f"case_{r['case']}", formats=("png",))
 
 
 def fig_baseline(comparison: pd.DataFrame, out: Path) -> list[Path]:
