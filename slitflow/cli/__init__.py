@@ -5,7 +5,8 @@ Each subcommand is a module of this package (``prepare``, ``run``, ``status``, `
 parsing. A subcommand module provides ``add_parser(subparsers)`` (which sets ``func`` on its
 parser) and a ``run(args) -> int``. Every error slitflow raises derives from
 :class:`slitflow.errors.SlitflowError`; it is printed one line per problem and exits with code 2,
-never as a traceback.
+never as a traceback. Output to a reader that has gone (``slitflow report ... | head -1``) is
+dropped and the command finishes its work.
 """
 
 from __future__ import annotations
@@ -65,7 +66,52 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+class ClosedPipeSafe:
+    """A text stream that, once its reader has gone, drops what it is given instead of raising
+    BrokenPipeError: a report or archive is not abandoned half-way because ``head`` stopped
+    reading its log. The stream's descriptor then points at /dev/null, so the interpreter's
+    own flush at exit is quiet too (Python docs, "Note on SIGPIPE")."""
+
+    def __init__(self, stream):
+        self._stream = stream
+        self.gone = False
+
+    def _lost(self) -> None:
+        from slitflow.runner.progress import _silence
+
+        self.gone = True
+        _silence(self._stream)
+
+    def write(self, text: str) -> int:
+        if not self.gone:
+            try:
+                return self._stream.write(text)
+            except BrokenPipeError:
+                self._lost()
+        return len(text)
+
+    def flush(self) -> None:
+        if not self.gone:
+            try:
+                self._stream.flush()
+            except BrokenPipeError:
+                self._lost()
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
 def main(argv: list[str] | None = None) -> int:
+    stdout = sys.stdout
+    sys.stdout = ClosedPipeSafe(stdout)
+    try:
+        return _main(argv)
+    finally:
+        sys.stdout.flush()
+        sys.stdout = stdout
+
+
+def _main(argv: list[str] | None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser(argv)
     args = parser.parse_args(argv)
