@@ -5,7 +5,7 @@
     DIR/archive.json        index: format, version, table settings, one entry per case
     DIR/study.json          the study's case list (merged over every archived run folder)
     DIR/study.toml          the resolved study file, when the run folder had one
-    DIR/metrics.csv         the run folder's report table, when it had one
+    DIR/metrics.csv         the metrics of every archived case, rewritten by each update
     DIR/cases/<id>.h5       one case: attributes + /series /passed /frames /final
 
 Why the precision rule: a 100 s series every 5 ms of a full-scale case is ~20000 rows x ~22

@@ -202,9 +202,9 @@ def _archive(study_dir: Path, study: dict, out: Path, cfg: MetricsConfig, precis
     summary = ArchiveSummary(out)
     atomic_write_text(out / STUDY_FILES["study_json"],
                       json.dumps(_merged_manifest(out, study), indent=2) + "\n")
-    for name in ("study.toml", "metrics.csv"):
-        if (study_dir / name).is_file():
-            atomic_write(out / name, lambda p, n=name: shutil.copyfile(study_dir / n, p))
+    if (study_dir / "study.toml").is_file():
+        atomic_write(out / "study.toml",
+                     lambda p: shutil.copyfile(study_dir / "study.toml", p))
     for entry in study["cases"]:
         cid = entry["id"]
         if only is not None and cid not in only:
@@ -251,4 +251,15 @@ def _archive(study_dir: Path, study: dict, out: Path, cfg: MetricsConfig, precis
         atomic_write_text(out / INDEX, json.dumps(idx, indent=2) + "\n")
     idx.update(updated=_now(), slitflow_version=__version__)
     atomic_write_text(out / INDEX, json.dumps(idx, indent=2) + "\n")
+    _write_metrics(out, cfg)
     return summary
+
+
+def _write_metrics(out: Path, cfg: MetricsConfig) -> None:
+    """``metrics.csv`` of every case the archive now holds (what ``slitflow report DIR``
+    writes too), so the table beside the case files never describes an older state of them,
+    however many run folders and runners have updated the archive."""
+    from slitflow.metrics.study import compute_study
+
+    df, _ = compute_study(out, cfg)
+    atomic_write_text(out / "metrics.csv", df.to_csv(index=False))
