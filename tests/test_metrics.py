@@ -139,6 +139,21 @@ def test_jammed_definition():
     assert core.is_jammed(t, stopped, gm, 0.0, MetricsConfig(clog_requires_arch=False))
 
 
+def test_clog_time_is_the_last_growth_of_the_passed_mass():
+    t = np.arange(0, 2.0, 0.01)
+    gm = 1.3
+    # 10 grains/s until 1 s, then nothing: within the 0.5-grain tolerance the outlet last
+    # passed material at 1 s - 0.5 grain / (10 grains/s) = 0.95 s
+    stopped = np.minimum(t, 1.0) * 10 * gm
+    assert core.clog_time(t, stopped, gm) == pytest.approx(0.95, abs=0.011)
+    wide = MetricsConfig(clog_tolerance_grains=5.0)
+    assert core.clog_time(t, stopped, gm, wide) == pytest.approx(0.5, abs=0.011)
+    # a late single grain at 1.5 s moves it there
+    late = stopped + np.where(t >= 1.5, gm, 0.0)
+    assert core.clog_time(t, late, gm) == pytest.approx(1.5, abs=0.011)
+    assert math.isnan(core.clog_time(np.zeros(0), np.zeros(0), gm))
+
+
 def test_wilson_interval_known_values():
     p, lo, hi = core.wilson_interval(0, 10)
     assert p == 0.0 and lo == pytest.approx(0.0, abs=1e-12) and hi == pytest.approx(0.2775, abs=1e-4)

@@ -25,8 +25,8 @@ COLUMNS = [
     "closed", "replicate", "seed", "model",
     "rolling", "state", "reason", "t_end", "t0", "arch_height_over_Hbar", "pct_not_retained",
     "F_max_N", "F_max_N_avg", "F_max_N_ma", "M_max_x", "M_max_over", "M_max_over_avg",
-    "F_over_F0", "F_over_Fst", "F_st_N", "F0_N", "t_lag", "t_lag_ma", "jammed", "passed_mass",
-    "retained_mass", "released_mass", "mass_balance_error", "approach_depth",
+    "F_over_F0", "F_over_Fst", "F_st_N", "F0_N", "t_lag", "t_lag_ma", "jammed", "t_clog",
+    "passed_mass", "retained_mass", "released_mass", "mass_balance_error", "approach_depth",
     "approach_velocity", "front_velocity", "froude", "approach_source", "n_frames", "flags",
 ]
 
@@ -185,6 +185,8 @@ def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResu
         arch = core.arch_from_history(fr_times, halted.reshape(-1, cfg.n_intervals), fm.t0, cfg)
         row["arch_height_over_Hbar"] = arch.arch_height_over_Hbar
         row["jammed"] = core.is_jammed(tt, pm, grain_mass, arch.arch_height_over_Hbar, cfg)
+        if row["jammed"]:
+            row["t_clog"] = core.clog_time(tt, pm, grain_mass, cfg)
     else:
         row["F_over_F0"] = 1.0
     row["flags"] = "; ".join(flags)

@@ -308,6 +308,20 @@ def is_jammed(t: np.ndarray, passed_mass: np.ndarray, grain_mass: float,
     return bool(stopped)
 
 
+def clog_time(t: np.ndarray, passed_mass: np.ndarray, grain_mass: float,
+              cfg: MetricsConfig = DEFAULT) -> float:
+    """t_clog [s]: the first series time after which the passed mass grows by less than
+    ``clog_tolerance_grains`` grain masses up to the end of the run, i.e. when the outlet
+    last passed material (the time "clogged at" of a jammed case). The passed mass from
+    ``fix massflow/mesh`` never decreases, so the condition holds from t_clog on."""
+    t = np.asarray(t, float)
+    pm = np.asarray(passed_mass, float)
+    if t.size == 0:
+        return math.nan
+    rest = pm[-1] - pm < cfg.clog_tolerance_grains * grain_mass
+    return float(t[int(np.argmax(rest))])
+
+
 def _z_of(confidence: float) -> float:
     """Two-sided normal quantile (inverse error function by bisection; no scipy needed)."""
     p = 1 - (1 - confidence) / 2

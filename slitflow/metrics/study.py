@@ -26,7 +26,7 @@ GROUP = ["slope", "slit_over_r", "slit_count", "slit_spacing", "closed", "model"
 #: Metrics averaged over replicates.
 NUMERIC = ["t0", "arch_height_over_Hbar", "pct_not_retained", "F_max_N", "F_max_N_avg",
            "F_max_N_ma", "M_max_x", "M_max_over", "M_max_over_avg", "F_over_F0", "F_over_Fst",
-           "F_st_N", "t_lag", "t_lag_ma", "approach_depth", "approach_velocity",
+           "F_st_N", "t_lag", "t_lag_ma", "t_clog", "approach_depth", "approach_velocity",
            "front_velocity", "froude"]
 
 

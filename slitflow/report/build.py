@@ -32,7 +32,8 @@ TABLE = [("case", "case"), ("slope", "θ [°]"), ("slit_over_r", "S/r"), ("t0", 
          ("arch_height_over_Hbar", "H_arch/H_bar"), ("pct_not_retained", "%nr"),
          ("F_max_N", "F_max^N [N]"), ("F_max_N_ma", "F_max^N MA [N]"),
          ("M_max_over", "M_max^over [N m]"), ("F_over_F0", "F/F0"), ("F_over_Fst", "F/Fst"),
-         ("t_lag", "t_lag [s]"), ("froude", "Fr"), ("jammed", "jammed")]
+         ("t_lag", "t_lag [s]"), ("froude", "Fr"), ("jammed", "jammed"),
+         ("t_clog", "t_clog [s]")]
 
 
 @dataclass
