@@ -63,8 +63,8 @@ def _archived_rows(index: Path, study: dict) -> list[dict]:
         entry = cases.get(c["id"])
         entry = entry if isinstance(entry, dict) else {}
         st = {k: v for k, v in stored.get(c["id"], {}).items() if k != "progress"}
-        out.append(dict(st, id=c["id"], state=entry.get("state", "pending"),
-                        reason=entry.get("reason") or ("archived" if entry else "not archived")))
+        reason = entry.get("reason") or ("status only" if entry else "not archived")
+        out.append(dict(st, id=c["id"], state=entry.get("state", "pending"), reason=reason))
     return out
 
 
