@@ -7,7 +7,8 @@ from pathlib import Path
 from slitflow.study.docs import study_file_markdown
 from slitflow.study.schema import FIELDS
 
-DOCS = Path(__file__).resolve().parent.parent / "docs"
+ROOT = Path(__file__).resolve().parent.parent
+DOCS = ROOT / "docs"
 
 
 def test_study_file_reference_is_generated_from_the_schema():
@@ -47,3 +48,18 @@ def test_every_case_file_key_is_in_the_case_folder_doc():
     text = (DOCS / "case-folder.md").read_text()
     for key, rel in CASE_FILES.items():
         assert rel.split("/")[-1].split("*")[0] in text, (key, rel)
+
+
+def test_every_relative_link_of_the_docs_resolves():
+    """Figures and files the write-ups point at exist (a renamed figure breaks no page)."""
+    import re
+
+    pages = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    broken = []
+    for page in pages:
+        for target in re.findall(r"\]\(([^)\s]+)\)", page.read_text()):
+            if re.match(r"[a-z]+:", target) or target.startswith("#"):
+                continue
+            if not (page.parent / target.split("#")[0]).exists():
+                broken.append(f"{page.relative_to(ROOT)} -> {target}")
+    assert not broken, broken
