@@ -116,3 +116,10 @@ def test_a_partner_needs_the_same_seed_slope_and_open_width():
     assert got.loc[0, "open_over_r"] == pytest.approx(4.0)
     pending = study.assign(state="pending")
     assert baseline_comparison(pending, base).empty
+
+
+def test_a_baseline_that_is_not_a_study_is_refused(tmp_path, smoke_study):
+    res = slitflow_cli("report", str(smoke_study), "--baseline", str(tmp_path / "nope"))
+    assert res.returncode == 2 and "not a prepared study" in res.stderr
+    assert "Traceback" not in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    assert not (smoke_study / "comparison.csv").exists()
