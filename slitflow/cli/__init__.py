@@ -77,10 +77,10 @@ class ClosedPipeSafe:
         self.gone = False
 
     def _lost(self) -> None:
-        from slitflow.runner.progress import _silence
+        from slitflow.runner.progress import silence_stream
 
         self.gone = True
-        _silence(self._stream)
+        silence_stream(self._stream)
 
     def write(self, text: str) -> int:
         if not self.gone:

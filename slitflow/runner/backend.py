@@ -70,12 +70,11 @@ def run_study(study_dir: Path, backend: Backend, options: RunOptions) -> int:
         from slitflow.archive.write import check_target
         from slitflow.metrics.config import DEFAULT
         from slitflow.metrics.tables import table_config
-        if check_target(Path(options.archive), study, table_config(DEFAULT)) is None:
-            archived = {}  # a new archive: the first finished case creates it
-        else:
-            archived = archived_cases(options.archive)
+        # a new archive holds nothing yet: the first finished case creates it
+        new = check_target(Path(options.archive), study, table_config(DEFAULT)) is None
     else:
-        archived = archived_cases(options.archive)
+        new = False
+    archived = {} if new else archived_cases(options.archive)
     with StudyLock(study_dir):
         planned = plan(study_dir, cases, options.retry_failed, options.force, archived)
         return backend.run(study_dir, study, planned, options)

@@ -20,7 +20,7 @@ def hms(seconds: float | None) -> str:
     return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}"
 
 
-def _silence(stream) -> None:
+def silence_stream(stream) -> None:
     """Point ``stream``'s file descriptor at /dev/null, so that the interpreter's own flush at
     exit does not fail on the closed pipe either (Python docs, "Note on SIGPIPE")."""
     import os
@@ -39,7 +39,7 @@ def say(line: str, stream=None) -> bool:
         print(line, file=stream, flush=True)
         return True
     except BrokenPipeError:
-        _silence(stream)
+        silence_stream(stream)
         return False
 
 
