@@ -176,3 +176,36 @@ def test_graded_grains_use_the_mean_grain_volume_and_say_so():
     assert v == pytest.approx(1309.0 / (2500.0 * 1000)) and "graded" in note
     v1, note1 = design.mean_grain_volume(t.case_json, np.full(5, 0.05))
     assert v1 == pytest.approx(math.pi * 0.1 ** 3 / 6) and note1 is None
+
+
+def test_deposit_height_is_measured_from_the_floor():
+    x, y, z, r = _deposit()
+    h_d, phi_d = design.deposit_height(x, y, z, r, barrier_x=5.0, width=1.0, diameter=0.1)
+    h_l, phi_l = design.deposit_height(x, y, z + 0.1, r, barrier_x=5.0, width=1.0,
+                                       diameter=0.1, floor=0.1)
+    assert (h_l, phi_l) == pytest.approx((h_d, phi_d))
+    h_z, _ = design.deposit_height(x, y, z + 0.1, r, barrier_x=5.0, width=1.0, diameter=0.1)
+    assert h_z == pytest.approx(h_d + 0.1)   # from z = 0 the lifted deposit reads 1 D higher
+
+
+def test_every_size_class_counts_in_the_deposit_and_a_rough_bed_is_the_datum():
+    t = _tables(None)
+    row = {"t0": 0.25, "t_lag": 0.1, "F_max_N": 1.0, "F_st_N": 1.0}
+    base = design.design_numbers(t, row)
+    c = t.final.columns
+    n = len(c["x"])
+    # two size classes (types 1, 2), the walls' type 3 for the fixed bed grains
+    t.case_json["derived"]["grading"] = {"classes": [{}, {}], "curve": {"d50": 0.1},
+                                         "d_max": 0.1}
+    types = np.where(np.arange(n) % 2 == 0, 1, 2)
+    lift = 0.1
+    bed = {"x": np.full(4, 4.95), "y": np.array([0.05, 0.35, 0.65, 0.95]),
+           "z": np.full(4, 0.05), "radius": np.full(4, 0.05), "type": np.full(4, 3)}
+    for k in ("x", "y", "radius"):
+        c[k] = np.concatenate([c[k], bed[k]])
+    c["z"] = np.concatenate([c["z"] + lift, bed["z"]])
+    c["type"] = np.concatenate([types, bed["type"]])
+    t.case_json["derived"]["bed"] = {"lift": lift}
+    graded = design.design_numbers(t, row)
+    assert graded.deposit_height == pytest.approx(base.deposit_height)
+    assert graded.phi_deposit == pytest.approx(base.phi_deposit)

@@ -24,6 +24,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from slitflow.metrics.core import G
+from slitflow.metrics.tables import grain_types, reference_sizes
 from slitflow.study.derive import APPROACH_GAUGE_HALF_LENGTH_D
 
 #: Band upstream of the barrier's upstream face whose grains give the deposit height h_d, in
@@ -98,14 +99,16 @@ def design_flow(t, ap_count, ap_vx, ap_depth, t0: float, t_lag: float, *, densit
 
 
 def deposit_height(x, y, z, radius, *, barrier_x: float, width: float, diameter: float,
-                   band_D: float = DEPOSIT_BAND_D) -> tuple[float, float]:
+                   band_D: float = DEPOSIT_BAND_D, floor: float = 0.0) -> tuple[float, float]:
     """(h_d, phi_d): the deposit's height and solid fraction just upstream of the barrier.
 
     The grains with ``barrier_x - band_D D <= x <= barrier_x`` are split into y columns one
     grain diameter wide across ``0 <= y <= width``; each column's top is ``max(z + r)`` of its
-    grains (0 for an empty column, where there is no deposit), and h_d is the mean of the
-    column tops. phi_d = summed grain volume (4/3 pi r^3) in the band / (band_D D w h_d).
-    (0, NaN) when the band holds no grain.
+    grains above the floor ``floor`` (0 for an empty column, where there is no deposit), and
+    h_d is the mean of the column tops. phi_d = summed grain volume (4/3 pi r^3) in the band /
+    (band_D D w h_d). (0, NaN) when the band holds no grain. ``floor`` is the datum the depth
+    is measured from: the flat bed's z = 0, or the top of a rough bed's fixed grains (the
+    released grains start on it), which are not in x, y, z.
     """
     x, y, z, r = (np.asarray(a, float) for a in (x, y, z, radius))
     sel = (x >= barrier_x - band_D * diameter) & (x <= barrier_x) & (y >= 0) & (y <= width)
@@ -114,7 +117,7 @@ def deposit_height(x, y, z, radius, *, barrier_x: float, width: float, diameter:
         return 0.0, math.nan
     col = np.minimum((y[sel] / (width / ncol)).astype(int), ncol - 1)
     top = np.zeros(ncol)
-    np.maximum.at(top, col, z[sel] + r[sel])
+    np.maximum.at(top, col, np.maximum(z[sel] + r[sel] - floor, 0.0))
     h_d = float(np.mean(top))
     volume = float(np.sum(4.0 / 3.0 * math.pi * r[sel] ** 3))
     return h_d, volume / (band_D * diameter * width * h_d)
@@ -194,7 +197,7 @@ def design_numbers(tables, row: dict) -> DesignNumbers:
     cj = tables.case_json
     p, geo = cj["parameters"]["particles"], cj["parameters"]["geometry"]
     b = cj["derived"]["barrier"]
-    rho_s, diameter = float(p["density"]), float(p["diameter"])
+    rho_s, diameter = float(p["density"]), reference_sizes(cj)[0]
     width, slope = float(geo["width"]), float(cj["case"]["slope"])
     out = DesignNumbers()
     s, fin = tables.series, tables.final
@@ -221,10 +224,11 @@ def design_numbers(tables, row: dict) -> DesignNumbers:
 
     if fin is not None:
         c = fin.columns
-        keep = c["type"] == 1 if "type" in c else np.ones(len(c["x"]), bool)
+        keep = c["type"] <= grain_types(cj) if "type" in c else np.ones(len(c["x"]), bool)
+        floor = float((cj["derived"].get("bed") or {}).get("lift", 0.0))
         out.deposit_height, out.phi_deposit = deposit_height(
             c["x"][keep], c["y"][keep], c["z"][keep], c["radius"][keep],
-            barrier_x=float(b["x"]), width=width, diameter=diameter)
+            barrier_x=float(b["x"]), width=width, diameter=diameter, floor=floor)
         if out.deposit_height == 0:
             out.flags.append("no deposit at the barrier in the last frame: kappa NaN")
     out.kappa = hydrostatic_coefficient(float(row["F_st_N"]), out.rho_bulk, slope,
