@@ -206,6 +206,10 @@ def test_every_size_class_counts_in_the_deposit_and_a_rough_bed_is_the_datum():
     c["z"] = np.concatenate([c["z"] + lift, bed["z"]])
     c["type"] = np.concatenate([types, bed["type"]])
     t.case_json["derived"]["bed"] = {"lift": lift}
+    occupied = t.series["ap_count"] > 0   # the gauge's max z + r now counts from z = 0
+    t.series.loc[occupied, "ap_depth"] += lift
     graded = design.design_numbers(t, row)
     assert graded.deposit_height == pytest.approx(base.deposit_height)
     assert graded.phi_deposit == pytest.approx(base.phi_deposit)
+    assert graded.design_depth == pytest.approx(base.design_depth)
+    assert graded.design_froude == pytest.approx(base.design_froude)

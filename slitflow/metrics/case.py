@@ -20,6 +20,7 @@ from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.openings import opening_columns, opening_rows, openings_of
 from slitflow.metrics.tables import (
     CaseTables,
+    above_bed,
     case_geometry,
     read_case_folder,
     read_state,
@@ -109,7 +110,8 @@ def _approach(t: CaseTables, s: pd.DataFrame, t0: float,
     c = t.case_json["case"]
     _, diameter = case_geometry(t.case_json)
     if {"ap_count", "ap_vx", "ap_depth"} <= set(s.columns):
-        return core.approach_from_series(s["time"], s["ap_count"], s["ap_vx"], s["ap_depth"], t0,
+        return core.approach_from_series(s["time"], s["ap_count"], s["ap_vx"],
+                                         above_bed(s["ap_depth"], t.case_json), t0,
                                          diameter=diameter, slope_deg=float(c["slope"]),
                                          cfg=cfg), "series"
     fr = t.frames
@@ -119,9 +121,10 @@ def _approach(t: CaseTables, s: pd.DataFrame, t0: float,
     before = np.flatnonzero(fr.time < t0)
     if not before.size:
         return out, "frames"
-    occupied = before[~np.isnan(fr.ap_depth[before])]
+    depth = above_bed(fr.ap_depth, t.case_json)
+    occupied = before[~np.isnan(depth[before])]
     k = int(occupied[-1] if occupied.size else before[-1])
-    out.depth, out.gauge_velocity = float(fr.ap_depth[k]), float(fr.ap_vx[k])
+    out.depth, out.gauge_velocity = float(depth[k]), float(fr.ap_vx[k])
     out.front_velocity = float(fr.front_vx[k])
     if out.depth > 0:
         out.froude = out.front_velocity / math.sqrt(

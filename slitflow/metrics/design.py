@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from slitflow.metrics.core import G
-from slitflow.metrics.tables import grain_types, reference_sizes
+from slitflow.metrics.tables import above_bed, bed_lift, grain_types, reference_sizes
 from slitflow.study.derive import APPROACH_GAUGE_HALF_LENGTH_D
 
 #: Band upstream of the barrier's upstream face whose grains give the deposit height h_d, in
@@ -209,7 +209,7 @@ def design_numbers(tables, row: dict) -> DesignNumbers:
     flow = DesignFlow(flag=NO_FLOW)
     if s is not None and {"ap_count", "ap_depth", "ap_vx"} <= set(s.columns):
         flow = design_flow(
-            s["time"], s["ap_count"], s["ap_vx"], s["ap_depth"], float(row["t0"]),
+            s["time"], s["ap_count"], s["ap_vx"], above_bed(s["ap_depth"], cj), float(row["t0"]),
             float(row["t_lag"]), density=rho_s, grain_volume=volume,
             gauge_length=2 * APPROACH_GAUGE_HALF_LENGTH_D * diameter, width=width,
             slope_deg=slope)
@@ -225,10 +225,9 @@ def design_numbers(tables, row: dict) -> DesignNumbers:
     if fin is not None:
         c = fin.columns
         keep = c["type"] <= grain_types(cj) if "type" in c else np.ones(len(c["x"]), bool)
-        floor = float((cj["derived"].get("bed") or {}).get("lift", 0.0))
         out.deposit_height, out.phi_deposit = deposit_height(
             c["x"][keep], c["y"][keep], c["z"][keep], c["radius"][keep],
-            barrier_x=float(b["x"]), width=width, diameter=diameter, floor=floor)
+            barrier_x=float(b["x"]), width=width, diameter=diameter, floor=bed_lift(cj))
         if out.deposit_height == 0:
             out.flags.append("no deposit at the barrier in the last frame: kappa NaN")
     out.kappa = hydrostatic_coefficient(float(row["F_st_N"]), out.rho_bulk, slope,

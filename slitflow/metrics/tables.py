@@ -162,6 +162,21 @@ def reference_sizes(cj: dict) -> tuple[float, float]:
     return diameter, diameter
 
 
+def bed_lift(cj: dict) -> float:
+    """Height [m] of the floor the released grains flow on: the top of a rough bed's fixed
+    grains (``derived.bed.lift``), 0 for the flat bed. Depths LIGGGHTS measures from z = 0
+    (the approach gauge's ``max z + r``, a deposit's top) are measured from here instead."""
+    return float((cj["derived"].get("bed") or {}).get("lift", 0.0))
+
+
+def above_bed(depth, cj: dict) -> np.ndarray:
+    """A depth column measured from z = 0 as a depth above the bed (:func:`bed_lift`); NaN
+    (no grain in the section) stays NaN, 0 stays 0."""
+    h = np.asarray(depth, float)
+    lift = bed_lift(cj)
+    return h if lift == 0.0 else np.where(h > 0, np.maximum(h - lift, 0.0), h)
+
+
 def grain_types(cj: dict) -> int:
     """Number of grain atom types of a case (1..K; the walls are K + 1)."""
     gr = cj["derived"].get("grading")
