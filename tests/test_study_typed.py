@@ -61,3 +61,29 @@ def test_a_case_needs_its_whole_case_section():
     del case["case"]["seed"]
     with pytest.raises(StudyError, match=r"case\.seed: missing"):
         Case.from_dict(case)
+
+
+def test_a_case_json_of_an_older_slitflow_takes_the_defaults_of_fields_added_since(tmp_path):
+    import json
+
+    from slitflow.folders import CaseFolder
+
+    case = expand(load_study(preset="smoke"))[0]
+    for section, key in [("run", "sort_atoms"), ("geometry", "bed"), ("barrier", "mesh")]:
+        del case[section][key]
+    assert "sort_atoms" not in case["run"]
+    with pytest.raises(StudyError, match=r"geometry\.bed: missing"):
+        Case.from_dict(case)   # the strict view of a freshly resolved study
+    params = {k: v for k, v in case.items() if k != "case"}
+    (tmp_path / "case.json").write_text(json.dumps(
+        {"id": case["case"]["id"], "parameters": params, "case": case["case"]}))
+    view = CaseFolder(tmp_path).parameters()
+    defaults = {f.path: f.default for f in FIELDS}
+    assert view.run.sort_atoms is defaults["run.sort_atoms"]
+    assert view.geometry.bed == defaults["geometry.bed"] == "flat"
+    assert view.barrier.mesh is None
+    params["run"]["sort_atom"] = True   # a field no slitflow knows stays an error
+    (tmp_path / "case.json").write_text(json.dumps(
+        {"id": case["case"]["id"], "parameters": params, "case": case["case"]}))
+    with pytest.raises(StudyError, match=r"run\.sort_atom: unknown field"):
+        CaseFolder(tmp_path).parameters()

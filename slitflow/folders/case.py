@@ -157,14 +157,15 @@ class CaseFolder:
 
     def parameters(self):
         """The case's resolved parameters as a typed :class:`slitflow.study.Case` (from
-        ``case.json``: its ``parameters`` sections and its ``case`` section)."""
+        ``case.json``: its ``parameters`` sections and its ``case`` section). A field that an
+        older slitflow did not write takes its schema default (``Study.from_dict``)."""
         from slitflow.study.typed import Case
 
         cj = self.case_json()
         params = cj.get("parameters")
         if not isinstance(params, dict) or not isinstance(cj.get("case"), dict):
             raise FolderError(self.case_json_path, "case.json: no 'parameters' or 'case' table")
-        return Case.from_dict({**params, "case": cj["case"]})
+        return Case.from_dict({**params, "case": cj["case"]}, fill_defaults=True)
 
     def status(self) -> dict | None:
         """``status.json``, or ``None`` if the case has none (never run); :class:`FolderError`

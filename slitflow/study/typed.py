@@ -90,9 +90,17 @@ def _freeze(value: Any) -> Any:
     return tuple(value) if isinstance(value, list) else value
 
 
-def _section(cls: type, data: Any, where: str) -> Any:
+#: Schema default by section and key of every field that has one (what a field added later
+#: falls back to).
+_DEFAULTS = {(f.section, f.key): f.default for f in FIELDS
+             if f.default is not None or f.optional}
+
+
+def _section(cls: type, data: Any, where: str, fill_defaults: bool = False) -> Any:
     if not isinstance(data, dict):
         raise StudyError([f"section [{where}] is missing or not a table"])
+    if fill_defaults:
+        data = {**{k: v for (s, k), v in _DEFAULTS.items() if s == where}, **data}
     names = {f.name for f in dataclasses.fields(cls)}
     required = {f.name for f in dataclasses.fields(cls)
                 if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING}
@@ -137,13 +145,20 @@ class Study:
     output: OutputSection
 
     @classmethod
-    def from_dict(cls, data: dict) -> Study:
+    def from_dict(cls, data: dict, *, fill_defaults: bool = False) -> Study:
         """The typed view of a resolved study dict (``load_study``); :class:`StudyError` names
-        any section or field that is missing or not in the schema."""
+        any section or field that is missing or not in the schema.
+
+        ``fill_defaults``: a field the dict lacks takes its schema default. This is the policy
+        for a ``case.json`` or archive written by an older slitflow: every field added since
+        defaults to the behaviour from before it existed (the preset deck hashes pin that), so
+        the default is what that case ran with. A field the schema does not know is still an
+        error."""
         extra = sorted(set(data) - set(SECTIONS) - {"case"})
         if extra:
             raise StudyError([f"[{k}]: unknown section" for k in extra])
-        return cls(**{s: _section(SECTION_CLASSES[s], data.get(s), s) for s in SECTIONS})
+        return cls(**{s: _section(SECTION_CLASSES[s], data.get(s), s, fill_defaults)
+                      for s in SECTIONS})
 
     def to_dict(self) -> dict:
         """The plain nested dict again (lists for tuples), as ``load_study`` returns it."""
@@ -157,8 +172,8 @@ class Case(Study):
     case: CaseSection = None  # type: ignore[assignment]
 
     @classmethod
-    def from_dict(cls, data: dict) -> Case:
-        base = Study.from_dict(data)
+    def from_dict(cls, data: dict, *, fill_defaults: bool = False) -> Case:
+        base = Study.from_dict(data, fill_defaults=fill_defaults)
         case = _section(CaseSection, data.get("case"), "case")
         return cls(**{s: getattr(base, s) for s in SECTIONS}, case=case)
 
