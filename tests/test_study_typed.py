@@ -75,15 +75,20 @@ def test_a_case_json_of_an_older_slitflow_takes_the_defaults_of_fields_added_sin
     with pytest.raises(StudyError, match=r"geometry\.bed: missing"):
         Case.from_dict(case)   # the strict view of a freshly resolved study
     params = {k: v for k, v in case.items() if k != "case"}
-    (tmp_path / "case.json").write_text(json.dumps(
-        {"id": case["case"]["id"], "parameters": params, "case": case["case"]}))
+    derived = {"timestep": 5e-5, "steps": {"end": 100, "chunk": 10}}
+
+    def write():
+        (tmp_path / "case.json").write_text(json.dumps(
+            {"id": case["case"]["id"], "parameters": params, "case": case["case"],
+             "derived": derived}))
+
+    write()
     view = CaseFolder(tmp_path).parameters()
     defaults = {f.path: f.default for f in FIELDS}
     assert view.run.sort_atoms is defaults["run.sort_atoms"]
     assert view.geometry.bed == defaults["geometry.bed"] == "flat"
     assert view.barrier.mesh is None
     params["run"]["sort_atom"] = True   # a field no slitflow knows stays an error
-    (tmp_path / "case.json").write_text(json.dumps(
-        {"id": case["case"]["id"], "parameters": params, "case": case["case"]}))
+    write()
     with pytest.raises(StudyError, match=r"run\.sort_atom: unknown field"):
         CaseFolder(tmp_path).parameters()
