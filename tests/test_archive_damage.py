@@ -158,6 +158,8 @@ DAMAGES = {
     "attr_version_text": lambda a, o: _set_attr(a, version="one"),
     "attr_series_columns": lambda a, o: _set_group_attr(a, "series", columns="{not json"),
     "attr_final_missing_step": lambda a, o: _del_group_attr(a, "final", "step"),
+    "bomb_series_column": lambda a, o: _bomb(a, "series", "time"),
+    "bomb_final_column": lambda a, o: _bomb(a, "final", "x"),
 }
 
 
@@ -178,6 +180,15 @@ def _set_group_attr(arch: Path, group: str, **attrs) -> None:
 def _del_group_attr(arch: Path, group: str, name: str) -> None:
     with h5py.File(arch / "cases" / f"{CASE}.h5", "r+") as h5:
         del h5[group].attrs[name]
+
+
+def _bomb(arch: Path, group: str, column: str) -> None:
+    """A column that claims 2^31 float64 values (16 GiB) in a few kB: chunks never written
+    read as the fill value, so decoding it would allocate the whole shape."""
+    with h5py.File(arch / "cases" / f"{CASE}.h5", "r+") as h5:
+        del h5[group][column]
+        h5[group].create_dataset(column, shape=(2**31,), dtype="f8", chunks=(2**20,),
+                                 compression="gzip")
 
 
 def _files(root: Path, skip: Path | None = None) -> dict[str, int]:
@@ -227,6 +238,8 @@ def test_damaged_archive(made, tmp_path, damage):
             df = pd.read_csv(arch / "metrics.csv").set_index("case")
             if damage != "symlink_cases_dir":
                 assert df.loc["theta40_closed", "state"] == "done", where
+            if damage.startswith("bomb"):   # the column was refused, not decoded
+                assert "declares" in str(df.loc[CASE, "flags"]), where
             if damage.startswith(("symlink", "id_", "file_", "case_")):
                 assert CASE not in df.index or df.loc[CASE, "state"] != "done", \
                     f"{where}: the case file outside the archive was read"

@@ -139,8 +139,21 @@ def _put(g: h5py.Group, name: str, data, precision: str, exact: bool = False,
         ds.attrs["quantum"] = quantum
 
 
+#: Largest decoded size of one archived column [bytes]. A case file comes from someone else and
+#: an HDF5 dataset declares its shape in its header: a few kB of compressed zeros (or chunks
+#: never written) can claim gigabytes. 256 MiB is some 30 million float64 values, two orders
+#: above the longest column a case of 10^5 grains writes.
+MAX_COLUMN_BYTES = 256 * 1024 * 1024
+
+
 def _get(ds: h5py.Dataset) -> np.ndarray:
-    """A dataset's values, undoing the delta coding of :func:`_put`."""
+    """A dataset's values, undoing the delta coding of :func:`_put`; ValueError for a dataset
+    whose decoded size exceeds :data:`MAX_COLUMN_BYTES` (it is not read)."""
+    decoded = ds.size * max(ds.dtype.itemsize, 8 if "quantum" in ds.attrs else 0)
+    if decoded > MAX_COLUMN_BYTES:
+        raise ValueError(f"column {ds.name} declares {ds.shape} values "
+                         f"({decoded / 2**20:.0f} MiB decoded; at most "
+                         f"{MAX_COLUMN_BYTES // 2**20} MiB)")
     v = ds[()]
     if ds.attrs.get("coding") == "delta":
         v = _undelta(v, np.dtype(ds.attrs["dtype"]))
