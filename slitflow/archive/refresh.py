@@ -26,7 +26,7 @@ from slitflow.archive.current import check_archive, render_file, study_file
 from slitflow.archive.inputs import put_decks, read_decks
 from slitflow.archive.layout import INDEX
 from slitflow.archive.read import case_path, read_index
-from slitflow.archive.write import _now, archive_lock
+from slitflow.archive.write import archive_lock, utc_now
 from slitflow.atomic import atomic_write, atomic_write_text
 from slitflow.folders import STUDY_FILES, FolderError, read_json_object
 from slitflow.prepare.fingerprint import DECKS
@@ -102,7 +102,7 @@ def refresh_hashes(root: str | Path, study: str | Path | None = None) -> Refresh
             entry = idx["cases"][chk.id]
             entry["input_hash"] = new_hash
             entry["bytes"] = target.stat().st_size
-            idx["updated"] = _now()
+            idx["updated"] = utc_now()
             atomic_write_text(root / INDEX, json.dumps(idx, indent=2) + "\n")
             summary.refreshed.append(chk.id)
         _renew_manifest(root, renewed)

@@ -87,7 +87,7 @@ class ArchiveSummary:
     sizes: dict[str, int] = field(default_factory=dict)
 
 
-def _now() -> str:
+def utc_now() -> str:
     return datetime.now(UTC).replace(microsecond=0).isoformat()
 
 
@@ -229,13 +229,13 @@ def _archive(study_dir: Path, study: dict, out: Path, cfg: MetricsConfig, precis
                 continue
             # the run folder's name only: an archive is published, its writer's paths are not
             kw = dict(precision=precision, fingerprint=fp, input_hash=entry.get("input_hash"),
-                      extra={"source": study_dir.resolve().name, "archived": _now()},
+                      extra={"source": study_dir.resolve().name, "archived": utc_now()},
                       decks=case_decks(case_dir))
             atomic_write(target, lambda p, t=tables, kw=kw: write_case_file(p, t, **kw))
             idx["cases"][cid] = {"file": f"{CASES}/{cid}.h5", "state": tables.state,
                                  "reason": tables.reason,
                                  "input_hash": entry.get("input_hash") or "",
-                                 "tables": action == "write", "archived": _now()}
+                                 "tables": action == "write", "archived": utc_now()}
             summary.actions[cid] = "written" if action == "write" else \
                 f"status only ({tables.state})"
         elif action.startswith("skip:"):
@@ -250,9 +250,9 @@ def _archive(study_dir: Path, study: dict, out: Path, cfg: MetricsConfig, precis
             summary.sizes[cid] = target.stat().st_size
             idx["cases"].setdefault(cid, {"file": f"{CASES}/{cid}.h5"})["bytes"] = \
                 summary.sizes[cid]
-        idx.update(updated=_now(), slitflow_version=__version__)
+        idx.update(updated=utc_now(), slitflow_version=__version__)
         atomic_write_text(out / INDEX, json.dumps(idx, indent=2) + "\n")
-    idx.update(updated=_now(), slitflow_version=__version__)
+    idx.update(updated=utc_now(), slitflow_version=__version__)
     atomic_write_text(out / INDEX, json.dumps(idx, indent=2) + "\n")
     _write_metrics(out, cfg)
     return summary
