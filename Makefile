@@ -10,8 +10,9 @@ APT     := DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-ins
 # Debian packages slitflow uses: LIGGGHTS itself and MPI for --np.
 DEB_PKGS := liggghts openmpi-bin
 # and those only the tests use: ParaView (pvpython) opening our .pvd under a virtual X server,
-# and a single-node Slurm cluster for the cluster backend's integration test.
-TEST_DEB_PKGS := python3-paraview xvfb xauth slurm-wlm munge
+# a single-node Slurm cluster for the cluster backend's integration test, and Chromium, the
+# headless browser tests/test_report_browser.py opens report.html in.
+TEST_DEB_PKGS := python3-paraview xvfb xauth slurm-wlm munge chromium
 
 .PHONY: demo test deps debs test-debs install-debs venv clean
 

@@ -98,3 +98,42 @@ def long_smoke_study(tmp_path_factory) -> Path:
 @pytest.fixture
 def long_smoke_copy(long_smoke_study, tmp_path) -> Path:
     return private_copy(long_smoke_study, tmp_path)
+
+
+# ---- reports of real cases (the committed reproduction archive) -----------------------------
+
+PAPER_ARCHIVE = ROOT / "docs" / "reproduction" / "paper"
+#: F_max^N of 10.4 and 9.6 kN side by side at 20° (once `1.039e+04` beside `9588` in one
+#: column), 62 and 51 kN at 40°; jammed and not.
+PAPER_REPORT_CASES = ["theta20_closed", "theta20_Sr2", "theta20_Sr3", "theta40_closed",
+                      "theta40_Sr10"]
+
+
+def paper_subset(root: Path, cases: list[str]) -> Path:
+    """An archive at ``root`` holding ``cases`` of the committed reproduction archive (real
+    Table-1 LIGGGHTS cases), copied so that nothing is written into docs/reproduction."""
+    import json
+
+    if not (PAPER_ARCHIVE / "archive.json").is_file():
+        pytest.skip("the reproduction archive is not in this checkout")
+    (root / "cases").mkdir(parents=True)
+    idx = json.loads((PAPER_ARCHIVE / "archive.json").read_text())
+    idx["cases"] = {k: v for k, v in idx["cases"].items() if k in cases}
+    study = json.loads((PAPER_ARCHIVE / "study.json").read_text())
+    study["cases"] = [c for c in study["cases"] if c["id"] in cases]
+    (root / "archive.json").write_text(json.dumps(idx))
+    (root / "study.json").write_text(json.dumps(study))
+    for cid in cases:
+        shutil.copy(PAPER_ARCHIVE / "cases" / f"{cid}.h5", root / "cases" / f"{cid}.h5")
+    return root
+
+
+@pytest.fixture(scope="session")
+def paper_report(tmp_path_factory) -> Path:
+    """The folder of ``slitflow report`` (tables, figures, report.md/html) of a few cases of
+    the reproduction archive (read-only)."""
+    base = tmp_path_factory.mktemp("paper_report")
+    arch = paper_subset(base / "arch", PAPER_REPORT_CASES)
+    res = slitflow_cli("report", str(arch), "--out", str(base / "rep"), timeout=1800)
+    assert res.returncode == 0, res.stderr
+    return base / "rep"

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import html
 import json
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,14 +32,13 @@ from slitflow.metrics.study import (
     replicate_summary,
 )
 from slitflow.report.design import design_table
+from slitflow.report.tables import BOOL, GIVEN, format_value, markdown_table
 
-#: Columns shown in report.md (all of them are in metrics.csv).
-TABLE = [("case", "case"), ("slope", "θ [°]"), ("slit_over_r", "S/r"), ("t0", "t0 [s]"),
-         ("arch_height_over_Hbar", "H_arch/H_bar"), ("pct_not_retained", "%nr"),
-         ("F_max_N", "F_max^N [N]"), ("F_max_N_ma", "F_max^N MA [N]"),
-         ("M_max_over", "M_max^over [N m]"), ("F_over_F0", "F/F0"), ("F_over_Fst", "F/Fst"),
-         ("t_lag", "t_lag [s]"), ("froude", "Fr"), ("jammed", "jammed"),
-         ("t_clog", "t_clog [s]")]
+#: Columns shown in report.md (all of them are in metrics.csv), in the units and precision of
+#: the paper (:mod:`slitflow.report.tables`).
+TABLE = ["case", "slope", "slit_over_r", "t0", "arch_height_over_Hbar", "pct_not_retained",
+         "F_max_N", "F_max_N_ma", "M_max_over", "F_over_F0", "F_over_Fst", "t_lag", "froude",
+         "jammed", "t_clog"]
 
 
 @dataclass
@@ -62,21 +60,14 @@ class ReportResult:
 
 
 def _fmt(v) -> str:
-    if v is None or (isinstance(v, float) and math.isnan(v)):
-        return "–"
-    if isinstance(v, bool | np.bool_):
-        return "yes" if v else "no"
-    if isinstance(v, float | np.floating):
-        return f"{v:.4g}"
-    return str(v)
+    """One value as given (:data:`slitflow.report.tables.GIVEN`), never with an exponent."""
+    return format_value(v, BOOL if isinstance(v, bool | np.bool_) else GIVEN)
 
 
 def _md_table(df: pd.DataFrame, cols) -> list[str]:
-    lines = ["| " + " | ".join(h for _, h in cols) + " |",
-             "|" + "|".join("---" for _ in cols) + "|"]
-    for _, r in df.iterrows():
-        lines.append("| " + " | ".join(_fmt(r.get(c)) for c, _ in cols) + " |")
-    return lines
+    """``df`` as a Markdown table of the columns ``cols``: registered keys, ``(key, header)``
+    pairs or :class:`~slitflow.report.tables.Column` (:func:`~slitflow.report.tables.column`)."""
+    return markdown_table(df, cols)
 
 
 def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
@@ -89,7 +80,8 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
     out = [f"# slitflow report: {study.get('name', rep.study_dir.name)}", "",
            f"{len(df)} cases: {len(done)} done, {len(skipped)} skipped, "
            f"{len(flagged)} flagged. Metric definitions: docs/metrics.md "
-           "(paper Section 3). Units SI.", "", "## Metrics", ""]
+           "(paper Section 3). Tables in the paper's units (kN, kN m, s), "
+           "`metrics.csv` in SI.", "", "## Metrics", ""]
     axes = [(c, c) for c in axis_columns(df)]
     out += _md_table(done, TABLE[:3] + axes + TABLE[3:])
     out += ["", "Full table: `metrics.csv` (one row per case); replicate statistics and "
@@ -104,23 +96,18 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
                 "Columns `passed_mass_o<k>`, `pct_passed_o<k>`, `arch_height_o<k>` of "
                 "`metrics.csv`.", ""]
         out += _md_table(pd.DataFrame(per_opening), [
-            ("case", "case"), ("opening", "opening"), ("y_low", "y low [m]"),
-            ("y_high", "y high [m]"), ("z_low", "z low [m]"), ("z_high", "z high [m]"),
-            ("passed_mass", "passed [kg]"), ("pct_passed", "% of released"),
-            ("arch_height_over_H", "H_arch/H_opening")])
+            "case", "opening", "y_low", "y_high", "z_low", "z_high", "passed_mass",
+            "pct_passed", "arch_height_over_H"])
         out.append("")
     if not rep.summary.empty and "clog_probability" in rep.summary:
         s = rep.summary[~rep.summary["closed"].astype(bool)]
         if not s.empty:
             out += ["## Replicates and clogging probability", ""]
-            out += _md_table(s, [("slope", "θ [°]"), ("slit_over_r", "S/r"), *axes, ("n", "n"),
-                                 ("n_jammed", "jammed"), ("clog_probability", "P(clog)"),
+            out += _md_table(s, ["slope", "slit_over_r", *axes, "n", "n_jammed",
+                                 "clog_probability",
                                  ("clog_ci_low", f"{cfg.confidence:.0%} CI low"),
-                                 ("clog_ci_high", "CI high"),
-                                 ("F_max_N_mean", "F_max^N mean [N]"),
-                                 ("F_max_N_std", "F_max^N std [N]"),
-                                 ("pct_not_retained_mean", "%nr mean"),
-                                 ("pct_not_retained_std", "%nr std")])
+                                 "clog_ci_high", "F_max_N_mean", "F_max_N_std",
+                                 "pct_not_retained_mean", "pct_not_retained_std"])
             out.append("")
     out += sweep_section(study, rep.summary, axes)
     if rep.comparison is not None:
@@ -128,14 +115,10 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
                 "Each case beside the baseline's case of the same slope, packing seed and open "
                 "width (summed slit width): `comparison.csv`.", ""]
         out += _md_table(rep.comparison, [
-            ("case", "case"), ("baseline_case", "baseline"), ("open_over_r", "open/r"),
-            ("slit_count", "slits"), ("slit_spacing", "spacing [m]"),
-            ("pct_not_retained", "%nr"), ("pct_not_retained_baseline", "%nr base"),
-            ("jammed", "jammed"), ("jammed_baseline", "jammed base"),
-            ("arch_height_over_Hbar", "H_arch/H_bar"),
-            ("arch_height_over_Hbar_baseline", "H_arch/H_bar base"),
-            ("F_over_F0", "F/F0"), ("F_over_F0_baseline", "F/F0 base"),
-            ("F_max_ratio", "F_max / F_max base")])
+            "case", "baseline_case", "open_over_r", "slit_count", "slit_spacing",
+            "pct_not_retained", "pct_not_retained_baseline", "jammed", "jammed_baseline",
+            "arch_height_over_Hbar", "arch_height_over_Hbar_baseline", "F_over_F0",
+            "F_over_F0_baseline", "F_max_ratio"])
         out.append("")
     if rep.design_fits is not None:
         from slitflow.report.design import markdown_section
@@ -181,13 +164,10 @@ def sweep_section(study: dict, summary: pd.DataFrame, axes: list[tuple[str, str]
             "the closed barrier of the same point. One figure per field under Figures "
             "(`figures/fig_sweep_<field>.png`).", ""]
     if not summary.empty:
-        out += _md_table(summary, [("slope", "θ [°]"), ("slit_over_r", "S/r"),
-                                   ("closed", "closed"), *axes, ("n", "n"),
-                                   ("pct_not_retained_mean", "%nr mean"),
-                                   ("pct_not_retained_std", "%nr std"),
-                                   ("F_max_N_mean", "F_max^N mean [N]"),
-                                   ("F_over_F0_mean", "F/F0 mean"),
-                                   ("arch_height_over_Hbar_mean", "H_arch/H_bar mean")])
+        out += _md_table(summary, ["slope", "slit_over_r", "closed", *axes, "n",
+                                   "pct_not_retained_mean", "pct_not_retained_std",
+                                   "F_max_N_mean", "F_over_F0_mean",
+                                   "arch_height_over_Hbar_mean"])
         out.append("")
     return out
 
@@ -200,7 +180,8 @@ def markdown_to_html(md: str, title: str) -> str:
     body = MarkdownIt("commonmark", {"html": False}).enable("table").render(md)
     css = ("body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}"
            "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #ccc;"
-           "padding:2px 6px;text-align:right}pre{background:#f4f4f4;padding:.5em}"
+           "padding:2px 6px;text-align:left;font-variant-numeric:tabular-nums}"
+           "pre{background:#f4f4f4;padding:.5em}"
            "img{max-width:100%}")
     return (f"<!doctype html>\n<html><head><meta charset='utf-8'><title>{html.escape(title)}"
             f"</title><style>{css}</style></head><body>\n{body}</body></html>\n")

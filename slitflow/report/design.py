@@ -7,12 +7,20 @@ design numbers of :mod:`slitflow.metrics.design` (``docs/design.md``).
 
 from __future__ import annotations
 
-import math
-
 import pandas as pd
 
 from slitflow.metrics import clogging, design
 from slitflow.metrics.config import MetricsConfig
+from slitflow.report.tables import (
+    ANGLE,
+    COUNT,
+    MISSING,
+    RATIO,
+    STATISTIC,
+    format_column,
+    format_value,
+    markdown,
+)
 
 #: Per-case columns of design.csv (level "case").
 CASE_COLUMNS = ["case", "slope", "slit_over_r", "S_over_D", "closed", "state", "jammed",
@@ -46,28 +54,25 @@ def design_table(metrics: pd.DataFrame, cfg: MetricsConfig
     return fits, cases, both
 
 
-def _fmt(v, nd: int = 3) -> str:
-    if v is None or (isinstance(v, float) and math.isnan(v)):
-        return "–"
-    if isinstance(v, float) and math.isinf(v):
-        return "∞" if v > 0 else "−∞"
-    return f"{v:.{nd}g}" if isinstance(v, float) else str(v)
+def _fmt(v, q=RATIO) -> str:
+    return format_value(v, q)
 
 
 def _critical(r, tag: str) -> str:
     if r.get("status") != "fitted":
-        return "–"
+        return MISSING
     return (f"{_fmt(r.get(f'Sc_over_D_{tag}'))} [{_fmt(r.get(f'Sc_over_D_{tag}_low'))}, "
             f"{_fmt(r.get(f'Sc_over_D_{tag}_high'))}]")
 
 
 def _range(s: pd.Series) -> str:
     s = pd.to_numeric(s, errors="coerce").dropna()
-    return "–" if s.empty else f"{s.min():.3g}–{s.max():.3g}"
+    return MISSING if s.empty else f"{_fmt(s.min())}–{_fmt(s.max())}"
 
 
 def markdown_section(fits: pd.DataFrame, cases: pd.DataFrame, cfg: MetricsConfig) -> list[str]:
-    """The "Design" section of report.md (definitions: docs/design.md)."""
+    """The "Design" section of report.md (definitions: docs/design.md), its numbers in the
+    formats of :mod:`slitflow.report.tables` (S/D, α, κ, φ, Fr and energy ratios to 0.01)."""
     conf = f"{cfg.confidence:.0%}"
     out = ["## Design", "",
            "Definitions, measurement and limits: docs/design.md. Per slope: a logistic fit of "
@@ -79,31 +84,36 @@ def markdown_section(fits: pd.DataFrame, cases: pd.DataFrame, cfg: MetricsConfig
     if fits.empty:
         out += ["No open-barrier case with a clogging outcome.", ""]
     else:
-        out += ["| θ [°] | model | n | clogged | status | S_c/D (P=0.5) | S_c/D (P=0.9) | "
-                "bracket | deviance | AIC | McFadden R² |", "|" + "---|" * 11]
-        for _, r in fits.iterrows():
+        rows = []
+        for slope, (_, r) in zip(format_column(fits["slope"], ANGLE), fits.iterrows(),
+                                 strict=True):
             br = (f"{_fmt(r.get('bracket_low'))}–{_fmt(r.get('bracket_high'))}"
-                  if r.get("status") in ("separated", "one outcome") else "–")
-            out.append(f"| {r['slope']:g} | {r['model']} | {int(r['n'])} | "
-                       f"{int(r['n_clogged'])} | {r['status']} | {_critical(r, '50')} | "
-                       f"{_critical(r, '90')} | {br} | {_fmt(r.get('deviance'))} | "
-                       f"{_fmt(r.get('aic'))} | {_fmt(r.get('mcfadden_r2'))} |")
+                  if r.get("status") in ("separated", "one outcome") else MISSING)
+            rows.append([slope, str(r["model"]), _fmt(r["n"], COUNT),
+                         _fmt(r["n_clogged"], COUNT), str(r["status"]), _critical(r, "50"),
+                         _critical(r, "90"), br, _fmt(r.get("deviance"), STATISTIC),
+                         _fmt(r.get("aic"), STATISTIC), _fmt(r.get("mcfadden_r2"))])
+        out += markdown(["θ [°]", "model", "n", "clogged", "status", "S_c/D (P=0.5)",
+                         "S_c/D (P=0.9)", "bracket", "deviance", "AIC", "McFadden R²"],
+                        [True, False, True, True, False, True, True, True, True, True, True],
+                        rows)
         out.append("")
     if not cases.empty:
         out += ["Per slope, the range over the finished cases of the impact coefficients "
                 "(α hydrodynamic and κ hydrostatic with the bulk density of the approach flow "
                 "at its peak momentum flux before F_max, κ_d with the deposit's), the solid "
                 "fractions, the Froude number Fr* of that flow and the energy ratios of the "
-                "grains through the slit:", "",
-                "| θ [°] | cases | φ* approach | Fr* | φ deposit | α | κ | κ_d | E_pass/E_app | "
-                "E_pass/KE_peak |", "|" + "---|" * 10]
-        for slope, g in cases.groupby("slope", sort=True):
+                "grains through the slit:", ""]
+        groups = list(cases.groupby("slope", sort=True))
+        rows = []
+        for slope, (_, g) in zip(format_column([k for k, _ in groups], ANGLE), groups,
+                                 strict=True):
             op = g[~g["closed"].astype(bool)]
-            out.append(f"| {slope:g} | {len(g)} | {_range(g['phi_approach'])} | "
-                       f"{_range(g['design_froude'])} | {_range(g['phi_deposit'])} | "
-                       f"{_range(g['alpha'])} | "
-                       f"{_range(g['kappa'])} | {_range(g['kappa_deposit'])} | "
-                       f"{_range(op['E_pass_over_E_app'])} | "
-                       f"{_range(op['E_pass_over_KE_peak'])} |")
+            rows.append([slope, _fmt(len(g), COUNT), _range(g["phi_approach"]),
+                         _range(g["design_froude"]), _range(g["phi_deposit"]),
+                         _range(g["alpha"]), _range(g["kappa"]), _range(g["kappa_deposit"]),
+                         _range(op["E_pass_over_E_app"]), _range(op["E_pass_over_KE_peak"])])
+        out += markdown(["θ [°]", "cases", "φ* approach", "Fr*", "φ deposit", "α", "κ", "κ_d",
+                         "E_pass/E_app", "E_pass/KE_peak"], [True] * 10, rows)
         out.append("")
     return out
