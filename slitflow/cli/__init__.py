@@ -34,6 +34,7 @@ COMMANDS: dict[str, tuple[str, str | None]] = {
     "verify": ("slitflow.cli.verify", "check LIGGGHTS' contact laws against the kernel and "
                                       "theory"),
     "cancel": ("slitflow.cli.cancel", "cancel a study's queued and running Slurm tasks"),
+    "paraview": ("slitflow.cli.paraview", "a ParaView state of a case; open it or render it"),
 }
 
 
