@@ -57,6 +57,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         "same slope, seed and open width (comparison.csv), and F0 from its "
                         "closed barriers where this study has none")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.add_argument("--no-pictures", action="store_true",
+                   help="skip the rendered 3-D pictures (pictures/, docs/pictures.md)")
     p.add_argument("--no-vtk", action="store_true", help="skip the ParaView files")
     p.add_argument("--no-h5", action="store_true", help="skip each case's case.h5")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
@@ -91,7 +93,7 @@ def run(args) -> int:
         load_manifest(other)
     rep = build_report(root, cfg, figures=not args.no_figures, h5=not args.no_h5,
                        vtk=not args.no_vtk, out=args.out, pool=args.pool,
-                       baseline=args.baseline)
+                       baseline=args.baseline, pictures=not args.no_pictures)
     df, dest = rep.metrics, rep.out
     if args.json:
         print(df.to_json(orient="records", indent=1))
@@ -103,6 +105,8 @@ def run(args) -> int:
               f"{dest / 'comparison.csv'}")
     if rep.archive:
         print("  from an archive: no case.h5 or ParaView files (the dumps are not archived)")
+    if rep.pictures is not None and rep.pictures.skipped:
+        print(f"  pictures skipped: {rep.pictures.skipped}")
     for _, r in df[df["state"] != "done"].iterrows():
         why = f" ({r['flags']})" if isinstance(r["flags"], str) and r["flags"] else ""
         print(f"  skipped {r['case']}: {r['state']}{why}")

@@ -25,6 +25,7 @@ STUDY_FILES = {
     "report_md": "report.md",
     "report_html": "report.html",
     "figures": "figures",
+    "pictures": "pictures",
     "run_lock": ".slitflow-run.lock",
     "archive_index": "archive.json",
     "slurm": "slurm",

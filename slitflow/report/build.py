@@ -56,6 +56,7 @@ class ReportResult:
     comparison: pd.DataFrame | None = None
     design_fits: pd.DataFrame | None = None
     design_cases: pd.DataFrame | None = None
+    pictures: object = None  # slitflow.render.study.StudyPictures, when drawn
 
     def __post_init__(self):
         self.out = self.study_dir if self.out is None else self.out
@@ -161,6 +162,9 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
             out += [f"### {title}", "", f"![{title}]({rel})", ""]
             if svg:
                 out += [f"SVG: [{svg}]({svg})", ""]
+    if rep.pictures is not None:
+        from slitflow.render.report import markdown_section as pictures_section
+        out += pictures_section(rep.pictures, root, rep.archive)
     out += ["## Settings", "", "```", json.dumps(cfg.to_dict(), indent=1), "```", ""]
     return "\n".join(out)
 
@@ -261,7 +265,8 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
                  h5: bool = True, vtk: bool = True, progress=None,
                  out: str | Path | None = None,
                  pool: Sequence[str | Path] = (),
-                 baseline: str | Path | None = None) -> ReportResult:
+                 baseline: str | Path | None = None,
+                 pictures: bool = True) -> ReportResult:
     """Compute every metric of a study (or an archive) and write the report files into ``out``
     (default: the study folder). From an archive the per-case ``case.h5`` and ParaView files
     are not written (their dumps are not archived); everything else is the same. The finished
@@ -269,7 +274,9 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
     join the replicate statistics (``replicates.csv``) only (:func:`pooled_replicates`).
     With a ``baseline`` study or archive, each case is set beside the baseline's case of the
     same open width (``comparison.csv``, :func:`~slitflow.metrics.baseline.baseline_comparison`)
-    and a slope without a closed barrier of its own takes F0 from the baseline's."""
+    and a slope without a closed barrier of its own takes F0 from the baseline's.
+    ``pictures``: rendered 3-D pictures of every finished case (:mod:`slitflow.render.report`),
+    skipped with a note where there is no GL context."""
     from slitflow.archive.layout import is_archive
 
     root = Path(study_dir)
@@ -322,6 +329,11 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
         sweeps = sweep_figures(summary, dest / "figures")  # shown before the per-case ones
         per_case = {k: v for k, v in figs.items() if k.startswith("Case ")}
         rep.figures = {k: v for k, v in figs.items() if k not in per_case} | sweeps | per_case
+    if pictures:
+        from slitflow.render.report import report_pictures
+        dirs = None if archive else {c["id"]: c.get("dir", c["id"])
+                                     for c in load_manifest(root)["cases"]}
+        rep.pictures = report_pictures(root, df, dest, archive=archive, dirs=dirs)
     md = render_markdown(rep, cfg)
     atomic_write_text(dest / "report.md", md)
     atomic_write_text(dest / "report.html", markdown_to_html(md, f"slitflow report {root.name}"))

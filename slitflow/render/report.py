@@ -1,0 +1,93 @@
+"""The report's pictures: drawn into ``pictures/`` of the report folder, and the Pictures
+section of report.md.
+
+Without a GL context the report still completes: the section says once that the pictures
+were skipped and why (:func:`slitflow.render.gl.probe`), and ``slitflow report`` prints it once.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from slitflow.folders import STUDY_FILES
+from slitflow.render.study import StudyPictures
+
+__all__ = ["markdown_section", "report_pictures"]
+
+FOLDER = STUDY_FILES["pictures"]
+SHEET = "contact_sheet.png"
+
+
+def _moment_times(row) -> tuple[float, float]:
+    t0, lag = float(row.get("t0", math.nan)), float(row.get("t_lag", math.nan))
+    return t0, t0 + lag
+
+
+def report_pictures(root: Path, df: pd.DataFrame, dest: Path, *, archive: bool,
+                    dirs: dict[str, str] | None = None) -> StudyPictures:
+    """The pictures of the finished cases of ``df`` (the report's metrics) under
+    ``dest/pictures``; the moments are the metrics' t0 and t(F_max^N)."""
+    from slitflow.render import gl
+    from slitflow.render.sheet import contact_sheet, tiles_of
+    from slitflow.render.study import render_sources, study_sources
+
+    why = gl.probe()
+    if why is not None:
+        return StudyPictures(skipped=why)
+    done = df[df["state"] == "done"]
+    rows = {r["case"]: r for _, r in done.iterrows()}
+    notes: list[str] = []
+    cases = [(cid, (dirs or {}).get(cid, cid)) for cid in rows]
+    sources = study_sources(root, cases, archive, notes)
+    times = {cid: _moment_times(r) for cid, r in rows.items()}
+    out = dest / FOLDER
+    res = render_sources(sources, out, times=times)
+    res.notes = notes + res.notes
+    made = contact_sheet(tiles_of(res.pictures, rows), out / SHEET,
+                         f"final deposits: oblique view, speed 0-{res.speed_max:g} m/s")
+    if made is not None:
+        res.sheet = made[0]
+        if made[1]:
+            res.notes.append(f"contact sheet: {made[1]} case(s) share a slope and S/r with "
+                             "an earlier case; each cell shows the first in study order")
+    return res
+
+
+def markdown_section(pics: StudyPictures | None, root: Path, archive: bool) -> list[str]:
+    """The Pictures section of report.md (relative links)."""
+    if pics is None:
+        return []
+    out = ["## Pictures", ""]
+    if pics.skipped:
+        return out + [f"Pictures skipped: {pics.skipped}.", ""]
+    if not pics.pictures:
+        return out + ["No finished case has a frame to draw.", ""]
+    source = ("From an archive only the last frame exists (the archive keeps it, not the "
+              "dumps): each case shows its final deposit." if archive else
+              "Each case at the first arrival, at the peak load (the dump frame nearest to "
+              "t0 and to t(F_max^N) of the metrics; dumps are written every "
+              "`output.dump_interval`) and at the end.")
+    out += ["Rendered off-screen with VTK (docs/pictures.md). Grains are spheres of their "
+            "radius coloured by speed (the same scale, 0 to "
+            f"{pics.speed_max:g} m/s, for every case), the barrier translucent, the channel in "
+            "its own frame (x down the slope, z normal to the bed); the fixed grains of a "
+            "rough bed are not drawn. The same two cameras for every case of the study: an "
+            "oblique view from upstream, and a view through the slit from downstream (only "
+            "the grains within 4 grain diameters upstream of the barrier and in the slit). "
+            + source, ""]
+    if pics.sheet is not None:
+        rel = pics.sheet.relative_to(root).as_posix()
+        out += ["### Contact sheet: final deposits by slope and S/r", "",
+                f"![contact sheet]({rel})", ""]
+    for cid in dict.fromkeys(p.case_id for p in pics.pictures):
+        out += [f"### {cid}", ""]
+        mine = pics.of_case(cid)
+        out.append(" ".join(f"![{p.caption}]({p.path.relative_to(root).as_posix()})"
+                            for p in mine))
+        out += [""] + [f"- {p.view}: {p.moment.caption()}" for p in mine] + [""]
+    if pics.notes:
+        out += ["Notes on the pictures:", ""] + [f"- {n}" for n in pics.notes] + [""]
+    return out
