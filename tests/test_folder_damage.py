@@ -33,7 +33,8 @@ CASE_FILES = ["case.json", "status.json", "in.slitflow", "in.resume", "particles
 ROOT_FILES = ["study.json", "study.toml", "metrics.csv", "report.md"]
 DAMAGES = ["truncate", "empty", "random", "wrong_type", "delete"]
 #: Files whose loss is the damage itself, or which ``report`` rewrites from the run output.
-DERIVED = ("case.h5", "paraview/", "metrics", "report", "replicates", "design", "figures/")
+DERIVED = ("case.h5", "paraview/", "metrics", "report", "replicates", "design", "figures/",
+           "pictures/")
 
 
 @pytest.fixture(scope="module")

@@ -18,7 +18,7 @@ from slitflow.errors import SlitflowError
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
-        "render", help="3-D pictures or a movie of a case or a study (pyvista, off-screen)",
+        "render", help="3-D pictures or a movie of a case or a study (off-screen)",
         description="Render the pictures of a case folder, a study folder or an archive "
                     "(docs/pictures.md), or with --movie an MP4/GIF of the dumps.")
     p.add_argument("target", metavar="CASE_OR_STUDY",

@@ -162,10 +162,14 @@ class Painter:
         if mesh is not None:
             self._barrier = p.add_mesh(mesh, color=BARRIER_COLOUR, opacity=0.35,
                                        render=False, reset_camera=False)
-            self._case_actors += [self._barrier, p.add_mesh(
-                mesh.extract_feature_edges(boundary_edges=True, feature_edges=False,
-                                           manifold_edges=False, non_manifold_edges=False),
-                color=(0.1, 0.15, 0.45), line_width=2, render=False, reset_camera=False)]
+            self._case_actors.append(self._barrier)
+            # the rims of the openings; a closed (watertight) CAD barrier has none
+            rims = mesh.extract_feature_edges(boundary_edges=True, feature_edges=False,
+                                              manifold_edges=False, non_manifold_edges=False)
+            if rims.n_points:
+                self._case_actors.append(p.add_mesh(rims, color=(0.1, 0.15, 0.45),
+                                                    line_width=2, render=False,
+                                                    reset_camera=False))
         self._scene = scene
 
     def _set_grains(self, cloud) -> None:

@@ -71,6 +71,28 @@ def _name(cid: str, moment: str, view: str) -> str:
     return f"{cid}_{moment}_{view}.png"
 
 
+def _case_pictures(painter: Painter, src: FrameSource, out_dir: Path, times, moments,
+                   slit_view: bool) -> list[Picture]:
+    """The pictures of one case. A frame that cannot be read (a damaged dump) or drawn raises,
+    and the caller notes the case as without pictures: one damaged case never stops the
+    pictures of the others, nor the report."""
+    t0, tp = (times or {}).get(src.case_id) or series_times(src.series)
+    names = ("end",) if src.archived else moments
+    chosen = pick_moments(src.steps, src.scene.timestep, t0, tp, names)
+    cache: dict[int, dict] = {}
+    out = []
+    for m in chosen:
+        if m.step not in cache:
+            cache[m.step] = src.load(m.step)
+        cols = cache[m.step]
+        views = ["oblique"] + (["slit"] if slit_view and m.name == "end" else [])
+        for view in views:
+            img = painter.draw(src.scene, cols, m.time, view)
+            path = write_png(out_dir / _name(src.case_id, m.name, view), img)
+            out.append(Picture(src.case_id, view, m, path))
+    return out
+
+
 def render_sources(sources: Sequence[FrameSource], out_dir: Path, *,
                    times: dict[str, tuple[float, float]] | None = None,
                    moments: Sequence[str] = ("arrival", "peak", "end"),
@@ -88,19 +110,11 @@ def render_sources(sources: Sequence[FrameSource], out_dir: Path, *,
     res.speed_max = cams.speed_max
     with Painter(cams, size) as painter:
         for src in sources:
-            t0, tp = (times or {}).get(src.case_id) or series_times(src.series)
-            names = ("end",) if src.archived else moments
-            chosen = pick_moments(src.steps, src.scene.timestep, t0, tp, names)
-            cache: dict[int, dict] = {}
-            for m in chosen:
-                if m.step not in cache:
-                    cache[m.step] = src.load(m.step)
-                cols = cache[m.step]
-                views = ["oblique"] + (["slit"] if slit_view and m.name == "end" else [])
-                for view in views:
-                    img = painter.draw(src.scene, cols, m.time, view)
-                    path = write_png(out_dir / _name(src.case_id, m.name, view), img)
-                    res.pictures.append(Picture(src.case_id, view, m, path))
+            try:
+                res.pictures += _case_pictures(painter, src, out_dir, times, moments,
+                                               slit_view)
+            except (ValueError, OSError, KeyError, IndexError) as exc:
+                res.notes.append(f"{src.case_id}: no pictures ({exc})")
             res.notes += [f"{src.case_id}: {n}" for n in src.scene.notes + src.notes]
             if advance is not None:
                 advance(src.case_id)
