@@ -66,13 +66,13 @@ def contact_sheet(tiles: Sequence[Tile], path: Path, title: str) -> tuple[Path, 
     w, h = ROW_LABEL + tw * len(cols), 2 * HEADER + th * len(rows)
     sheet = Image.new("RGB", (w, h), "white")
     draw = ImageDraw.Draw(sheet)
-    font = ImageFont.load_default(size=14)
+    font = ImageFont.load_default(size=14)  # Pillow's own font: no θ glyph, so "slope"
     draw.text((6, 5), title, fill="black", font=font)
     for j, c in enumerate(cols):
         draw.text((ROW_LABEL + j * tw + 6, HEADER + 5), _column_label(c), fill="black",
                   font=font)
     for i, s in enumerate(rows):
-        draw.text((6, 2 * HEADER + i * th + th // 2 - 8), f"θ = {s:g}°", fill="black",
+        draw.text((6, 2 * HEADER + i * th + th // 2 - 8), f"slope {s:g}°", fill="black",
                   font=font)
         for j, c in enumerate(cols):
             t = cells.get((s, c))
