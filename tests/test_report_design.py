@@ -4,17 +4,14 @@ LIGGGHTS cases), copied so that nothing is written into docs/reproduction."""
 
 from __future__ import annotations
 
-import json
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from tests.conftest import slitflow_cli
+from tests.conftest import paper_subset, slitflow_cli
 
-PAPER = Path(__file__).resolve().parents[1] / "docs" / "reproduction" / "paper"
 CASES = [f"theta{s}_{c}" for s in (30, 40) for c in ("closed", "Sr4", "Sr5", "Sr6", "Sr8")]
 FIGURES = ["design_chart", "design_alpha_vs_froude", "design_energy_vs_SD",
            "design_time_to_clog"]
@@ -22,19 +19,7 @@ FIGURES = ["design_chart", "design_alpha_vs_froude", "design_energy_vs_SD",
 
 @pytest.fixture(scope="module")
 def small_archive(tmp_path_factory) -> Path:
-    if not (PAPER / "archive.json").is_file():
-        pytest.skip("the reproduction archive is not in this checkout")
-    root = tmp_path_factory.mktemp("design") / "arch"
-    (root / "cases").mkdir(parents=True)
-    idx = json.loads((PAPER / "archive.json").read_text())
-    idx["cases"] = {k: v for k, v in idx["cases"].items() if k in CASES}
-    study = json.loads((PAPER / "study.json").read_text())
-    study["cases"] = [c for c in study["cases"] if c["id"] in CASES]
-    (root / "archive.json").write_text(json.dumps(idx))
-    (root / "study.json").write_text(json.dumps(study))
-    for cid in CASES:
-        shutil.copy(PAPER / "cases" / f"{cid}.h5", root / "cases" / f"{cid}.h5")
-    return root
+    return paper_subset(tmp_path_factory.mktemp("design") / "arch", CASES)
 
 
 def _not_blank(png: Path) -> None:
