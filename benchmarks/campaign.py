@@ -15,13 +15,15 @@ every case not yet archived with the current input hash, over all studies, order
 lane takes the next case and runs ``slitflow run <lane's folder> --case ID --archive A
 --update-archive``, so each case is archived (under the archive's lock) the moment it ends.
 Stop with Ctrl-C or SIGTERM: the running cases are interrupted and resume from their restart
-file when the queue is started again.
+file when the queue is started again, on whichever lane takes them: a lane that takes a case
+another lane's folder holds further advanced copies that case folder first.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import signal
 import subprocess
 import sys
@@ -47,6 +49,33 @@ def prepare(study: dict, out: Path) -> dict:
     return json.loads((out / "study.json").read_text())
 
 
+def progress(case_dir: Path) -> float:
+    """Simulated time [s] a case folder's restart files reach (0 without a status)."""
+    try:
+        status = json.loads((case_dir / "status.json").read_text())
+    except (OSError, ValueError):
+        return 0.0
+    if status.get("state") == "done" or not any((case_dir / "restart").glob("restart_*.bin")):
+        return 0.0
+    return float(status.get("sim_time") or 0.0)
+
+
+def adopt_progress(case_id: str, folders: list[Path], k: int) -> None:
+    """Give lane ``k`` the most advanced copy of ``case_id`` among the lanes' folders, so a
+    case interrupted on one lane resumes on another (the decks are identical)."""
+    mine = folders[k] / case_id
+    best = max(folders, key=lambda f: progress(f / case_id))
+    if best == folders[k] or progress(best / case_id) <= progress(mine):
+        return
+    tmp = mine.with_name(mine.name + ".adopt")
+    shutil.rmtree(tmp, ignore_errors=True)
+    shutil.copytree(best / case_id, tmp, symlinks=True)
+    shutil.rmtree(mine, ignore_errors=True)
+    tmp.rename(mine)
+    print(f"lane {k}: {case_id} resumes from {best / case_id} "
+          f"(t = {progress(mine):.1f} s)", flush=True)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("queue", type=Path)
@@ -54,11 +83,16 @@ def main() -> int:
     ap.add_argument("--runs", type=Path, default=ROOT / "runs" / "campaign")
     ap.add_argument("--archive-root", type=Path, default=ROOT,
                     help="folder the archive paths are relative to (default: this checkout)")
+    ap.add_argument("--by-study", action="store_true",
+                    help="take the studies in the queue file's order, longest first within each")
+    ap.add_argument("--first", action="append", default=[], metavar="STUDY/CASE",
+                    help="start these cases before all others (e.g. one whose measured wall "
+                         "time is from an early halt)")
     ap.add_argument("--dry-run", action="store_true")
     args = ap.parse_args()
     studies = tomllib.loads(args.queue.read_text())["study"]
     queue = []
-    for s in studies:
+    for rank, s in enumerate(studies):
         archive = args.archive_root / s["archive"]
         folders = [args.runs / f"lane{k}" / Path(s["archive"]).name for k in range(args.lanes)]
         listing = None
@@ -70,8 +104,10 @@ def main() -> int:
             if done.get(c["id"]) == c.get("input_hash"):
                 continue
             m = case_minutes(c, measured)
-            queue.append(dict(c, minutes=m, folders=folders, archive=archive))
-    queue.sort(key=lambda c: -c["minutes"])
+            queue.append(dict(c, minutes=m, folders=folders, archive=archive, rank=rank))
+    first = set(args.first)
+    queue.sort(key=lambda c: (f"{c['archive'].name}/{c['id']}" not in first,
+                              c["rank"] if args.by_study else 0, -c["minutes"]))
     for c in queue:
         print(f"queue: {c['archive'].name}/{c['id']} ~{c['minutes']:.1f} min", flush=True)
     print(f"queue: {len(queue)} cases, expected makespan "
@@ -91,6 +127,7 @@ def main() -> int:
                     return
                 c = queue.pop(0)
             t0 = time.time()
+            adopt_progress(c["id"], c["folders"], k)
             print(f"lane {k}: start {c['archive'].name}/{c['id']}", flush=True)
             p = subprocess.Popen(slitflow("run", str(c["folders"][k]), "--case", c["id"],
                                           "--archive", str(c["archive"]), "--update-archive",
