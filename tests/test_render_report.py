@@ -51,3 +51,46 @@ def test_without_gl_report_completes_and_says_so_once(ran, tmp_path):
     md = (tmp_path / "rep" / "report.md").read_text()
     assert md.count("Pictures skipped: no OpenGL context") == 1
     assert not (tmp_path / "rep" / "pictures").exists()
+
+
+@pytest.fixture(scope="module")
+def two_cases(tmp_path_factory) -> tuple[Path, object]:
+    from slitflow.metrics.study import compute_study
+    from tests.conftest import paper_subset
+
+    arch = paper_subset(tmp_path_factory.mktemp("bg") / "arch", ["theta30_Sr4", "theta40_closed"])
+    df, _ = compute_study(arch)
+    return arch, df
+
+
+def test_pictures_drawn_in_the_background_equal_those_drawn_in_process(has_gl, two_cases,
+                                                                       tmp_path):
+    import numpy as np
+    from PIL import Image
+
+    from slitflow.render.report import PicturesInBackground, report_pictures
+
+    arch, df = two_cases
+    bg = PicturesInBackground(arch, df, tmp_path / "bg", archive=True).result()
+    fg = report_pictures(arch, df, tmp_path / "fg", archive=True)
+    assert bg.skipped is None and len(bg.pictures) == len(fg.pictures) == 4
+    assert [p.path.name for p in bg.pictures] == [p.path.name for p in fg.pictures]
+    assert bg.speed_max == fg.speed_max and bg.sheet is not None
+    for a, b in zip(bg.pictures, fg.pictures, strict=True):
+        pa, pb = (np.asarray(Image.open(f).convert("RGB"), int) for f in (a.path, b.path))
+        assert pa.shape == pb.shape and np.abs(pa - pb).mean() < 1.0
+
+
+def test_a_picture_process_that_dies_leaves_a_report_without_pictures(has_gl, two_cases,
+                                                                      tmp_path):
+    import os
+    import signal
+
+    from slitflow.render.report import PicturesInBackground
+
+    arch, df = two_cases
+    bg = PicturesInBackground(arch, df, tmp_path / "bg", archive=True)
+    os.kill(bg._proc.pid, signal.SIGKILL)
+    res = bg.result()
+    assert not res.pictures
+    assert res.skipped.startswith("drawing failed: the picture process died")

@@ -16,7 +16,7 @@ import sys
 
 from slitflow.errors import SlitflowError
 
-__all__ = ["RenderUnavailable", "probe", "require", "reset"]
+__all__ = ["RenderUnavailable", "assume", "probe", "require", "reset"]
 
 #: The child: a 16 x 16 off-screen window, one sphere, the pixels read back; prints the
 #: window class when the sphere is drawn (some pixels differ from the black background).
@@ -98,6 +98,12 @@ def require() -> None:
     why = probe()
     if why is not None:
         raise RenderUnavailable(why)
+
+
+def assume(verdict: str | None) -> None:
+    """Take the verdict of another process of the same environment (a process started to
+    draw pictures for one that has asked already) instead of asking again."""
+    _verdict["verdict"] = verdict
 
 
 def reset() -> None:

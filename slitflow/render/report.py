@@ -15,7 +15,7 @@ import pandas as pd
 from slitflow.folders import STUDY_FILES
 from slitflow.render.study import StudyPictures
 
-__all__ = ["markdown_section", "report_pictures"]
+__all__ = ["PicturesInBackground", "markdown_section", "report_pictures"]
 
 FOLDER = STUDY_FILES["pictures"]
 SHEET = "contact_sheet.png"
@@ -54,6 +54,87 @@ def report_pictures(root: Path, df: pd.DataFrame, dest: Path, *, archive: bool,
             res.notes.append(f"contact sheet: {made[1]} case(s) share a slope and S/r with "
                              "an earlier case; each cell shows the first in study order")
     return res
+
+
+def _draw_into(conn, args, kw) -> None:
+    """The picture process: :func:`report_pictures`, its result (or its error) sent back.
+    The parent has found a GL context, so the child does not probe again."""
+    from slitflow.render import gl
+
+    gl.assume(None)
+    try:
+        conn.send(("ok", report_pictures(*args, **kw)))
+    except Exception as exc:  # noqa: BLE001 - any failure is reported to the parent
+        conn.send(("error", f"{type(exc).__name__}: {exc}"))
+    finally:
+        conn.close()
+
+
+class PicturesInBackground:
+    """:func:`report_pictures` in a separate process, so that the pictures are drawn on the
+    second core while the report makes its figures and tables on the first (the pictures
+    read only the archive or the case folders and the metrics table, which is passed in).
+
+    ``result()`` waits for the pictures. Where the process cannot be started, the pictures
+    are drawn in this process instead; where it fails (an error, or a crash of the GL driver,
+    which would take this process down too), the report says the pictures were skipped and
+    why. ``cancel()`` stops the process (the report failed before it needed the pictures).
+    """
+
+    def __init__(self, root: Path, df: pd.DataFrame, dest: Path, *, archive: bool,
+                 dirs: dict[str, str] | None = None):
+        import multiprocessing
+
+        from slitflow.render import gl
+
+        self._args = (root, df, dest)
+        self._kw = dict(archive=archive, dirs=dirs)
+        self._proc = None
+        self._conn = None
+        self._skipped = gl.probe()
+        if self._skipped is not None:
+            return
+        ctx = multiprocessing.get_context("spawn")
+        self._conn, child = ctx.Pipe(duplex=False)
+        self._proc = ctx.Process(target=_draw_into, args=(child, self._args, self._kw),
+                                 name="slitflow-pictures", daemon=True)
+        try:
+            self._proc.start()
+        except (OSError, RuntimeError):
+            self._proc = None
+        finally:
+            child.close()
+
+    def cancel(self) -> None:
+        if self._proc is not None and self._proc.is_alive():
+            self._proc.terminate()
+        self._join()
+
+    def _join(self) -> None:
+        if self._proc is not None:
+            self._proc.join()
+            self._proc = None
+        if self._conn is not None:
+            self._conn.close()
+
+    def result(self) -> StudyPictures:
+        if self._skipped is not None:
+            return StudyPictures(skipped=self._skipped)
+        if self._proc is None:
+            self._join()
+            res = report_pictures(*self._args, **self._kw)
+            res.notes.insert(0, "the picture process could not start; the pictures were "
+                                "drawn in the report's own process")
+            return res
+        try:
+            status, value = self._conn.recv()
+        except (EOFError, OSError):
+            code = self._proc.exitcode if self._proc.join(5) is None else None
+            status, value = "error", f"the picture process died (exit code {code})"
+        self._join()
+        if status == "ok":
+            return value
+        return StudyPictures(skipped=f"drawing failed: {value}")
 
 
 def markdown_section(pics: StudyPictures | None, root: Path, archive: bool) -> list[str]:

@@ -257,7 +257,8 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
     same open width (``comparison.csv``, :func:`~slitflow.metrics.baseline.baseline_comparison`)
     and a slope without a closed barrier of its own takes F0 from the baseline's.
     ``pictures``: rendered 3-D pictures of every finished case (:mod:`slitflow.render.report`),
-    skipped with a note where there is no GL context."""
+    drawn in a second process while the figures are made, skipped with a note where there is
+    no GL context."""
     from slitflow.archive.layout import is_archive
 
     root = Path(study_dir)
@@ -300,21 +301,29 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
         atomic_write_text(dest / "comparison.csv", comparison.to_csv(index=False))
     atomic_write_text(dest / "replicates.csv", summary.to_csv(index=False))
     atomic_write_text(dest / "design.csv", design_csv.to_csv(index=False))
-    write_metrics_h5(dest / "metrics.h5", df, summary, results, cfg)
-    if figures:
-        from slitflow.report.design_figures import design_figures
-        from slitflow.report.figures import all_figures
-        from slitflow.report.sweep_figures import sweep_figures
-        figs = all_figures(df, results, summary, dest / "figures", comparison)
-        figs.update(design_figures(everything, cases, cfg.confidence, dest / "figures"))
-        sweeps = sweep_figures(summary, dest / "figures")  # shown before the per-case ones
-        per_case = {k: v for k, v in figs.items() if k.startswith("Case ")}
-        rep.figures = {k: v for k, v in figs.items() if k not in per_case} | sweeps | per_case
+    drawing = None
     if pictures:
-        from slitflow.render.report import report_pictures
+        from slitflow.render.report import PicturesInBackground
         dirs = None if archive else {c["id"]: c.get("dir", c["id"])
                                      for c in load_manifest(root)["cases"]}
-        rep.pictures = report_pictures(root, df, dest, archive=archive, dirs=dirs)
+        drawing = PicturesInBackground(root, df, dest, archive=archive, dirs=dirs)
+    try:
+        write_metrics_h5(dest / "metrics.h5", df, summary, results, cfg)
+        if figures:
+            from slitflow.report.design_figures import design_figures
+            from slitflow.report.figures import all_figures
+            from slitflow.report.sweep_figures import sweep_figures
+            figs = all_figures(df, results, summary, dest / "figures", comparison)
+            figs.update(design_figures(everything, cases, cfg.confidence, dest / "figures"))
+            sweeps = sweep_figures(summary, dest / "figures")  # shown before the per-case ones
+            per_case = {k: v for k, v in figs.items() if k.startswith("Case ")}
+            rep.figures = {k: v for k, v in figs.items() if k not in per_case} | sweeps | per_case
+    except BaseException:
+        if drawing is not None:
+            drawing.cancel()
+        raise
+    if drawing is not None:
+        rep.pictures = drawing.result()
     md = render_markdown(rep, cfg)
     atomic_write_text(dest / "report.md", md)
     atomic_write_text(dest / "report.html", markdown_to_html(md, f"slitflow report {root.name}"))
