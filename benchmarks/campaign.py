@@ -32,7 +32,7 @@ import time
 import tomllib
 from pathlib import Path
 
-from slitflow.runner.cost import case_minutes, makespan, measured_minutes
+from slitflow.runner.cost import case_minutes, makespan, measured_minutes, with_work
 from slitflow.runner.plan import archived_cases
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -100,7 +100,7 @@ def main() -> int:
             listing = prepare(s, f)
         done = archived_cases(archive) if (archive / "archive.json").exists() else {}
         measured = measured_minutes(archive)
-        for c in listing["cases"]:
+        for c in with_work(listing["cases"], folders[0]):
             if done.get(c["id"]) == c.get("input_hash"):
                 continue
             m = case_minutes(c, measured)

@@ -15,6 +15,8 @@ from slitflow.runner.cost import (
     makespan,
     measured_minutes,
     model_minutes,
+    relative_work,
+    with_work,
 )
 from slitflow.runner.lock import LOCK
 from tests.conftest import prepared_study, slitflow_cli
@@ -79,3 +81,21 @@ def test_dry_run_lists_the_cases_longest_first_and_runs_nothing(has_liggghts, tm
     ids = [ln.split()[2] for ln in res.stdout.splitlines() if "would run" in ln]
     assert ids == ["theta40_closed", "theta40_Sr4"]
     shutil.rmtree(fresh)
+
+
+def test_a_graded_case_costs_its_grains_times_its_steps(tmp_path):
+    from slitflow.runner.cost import REFERENCE_GRAINS, REFERENCE_TIMESTEP
+
+    table1 = {"parameters": {"particles": {"count": REFERENCE_GRAINS}},
+              "derived": {"timestep": REFERENCE_TIMESTEP}}
+    graded = {"parameters": {"particles": {"count": REFERENCE_GRAINS}},
+              "derived": {"timestep": REFERENCE_TIMESTEP / 2,
+                          "grading": {"count": 2 * REFERENCE_GRAINS}}}
+    assert relative_work(table1) == pytest.approx(1.0)
+    assert relative_work(graded) == pytest.approx(4.0)
+    assert relative_work({}) == 1.0
+    (tmp_path / "g").mkdir()
+    (tmp_path / "g" / "case.json").write_text(json.dumps(graded))
+    cases = with_work([_case("g", 40, 6), _case("absent", 40, 6)], tmp_path)
+    assert cases[0]["work"] == pytest.approx(4.0) and "work" not in cases[1]
+    assert case_minutes(cases[0]) == pytest.approx(4.0 * case_minutes(cases[1]))

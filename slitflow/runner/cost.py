@@ -18,7 +18,11 @@ The cost of a case is, in this order of preference:
    outlets near the jamming transition (S/r 5-9) clog late or drain slowly to the end time
    and cost the most, the more so on gentle slopes; wide outlets drain quickly on steep ones.
 
-Costs are relative (minutes for the Table-1 block on one core), scaled by the grain count.
+Costs are relative (minutes for the Table-1 block on one core), scaled by the work of the
+case against the Table-1 one (:func:`relative_work`): the grain count times the steps per
+simulated second. A graded block has more grains for the same mass and its timestep follows
+its smallest grain (a lognormal block with D_max/D_min = 3: 1.4 times the grains at half the
+timestep, about 2.8 times the work).
 """
 
 from __future__ import annotations
@@ -28,12 +32,47 @@ from pathlib import Path
 
 #: grains of the Table-1 block, to which :func:`model_minutes` refers
 REFERENCE_GRAINS = 7640
+#: the Table-1 deck's timestep [s] (t_c/35 of the 0.1 m grain, ``derived.timestep``)
+REFERENCE_TIMESTEP = 8.159e-5
+
+
+def relative_work(case_json: Mapping) -> float:
+    """Grains x steps per simulated second of a case (its ``case.json``) over the Table-1
+    case's; 1.0 where the case does not say."""
+    derived = case_json.get("derived") or {}
+    grading = derived.get("grading") or {}
+    count = grading.get("count") or (case_json.get("parameters") or {}).get(
+        "particles", {}).get("count") or REFERENCE_GRAINS
+    dt = derived.get("timestep") or REFERENCE_TIMESTEP
+    try:
+        return float(count) / REFERENCE_GRAINS * REFERENCE_TIMESTEP / float(dt)
+    except (TypeError, ValueError, ZeroDivisionError):
+        return 1.0
+
+
+def with_work(cases: Iterable[Mapping], study_dir: Path) -> list[dict]:
+    """The ``study.json`` case entries with ``work`` (:func:`relative_work`) read from each
+    case folder's ``case.json``; a folder that cannot be read leaves the entry as it is."""
+    import json
+
+    out = []
+    for c in cases:
+        c = dict(c)
+        try:
+            cj = json.loads((Path(study_dir) / c.get("dir", c["id"]) / "case.json").read_text())
+            c["work"] = relative_work(cj)
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            pass
+        out.append(c)
+    return out
 
 
 def model_minutes(slope: float | None, slit_over_r: float | None, closed: bool,
-                  end_time: float = 100.0, grains: int = REFERENCE_GRAINS) -> float:
-    """A Table-1 case's wall time on one core [min], by regime (see the module docstring)."""
-    scale = max(grains, 1) / REFERENCE_GRAINS * min(end_time, 100.0) / 100.0
+                  end_time: float = 100.0, grains: int = REFERENCE_GRAINS,
+                  work: float = 1.0) -> float:
+    """A Table-1 case's wall time on one core [min], by regime (see the module docstring),
+    times ``work`` (:func:`relative_work`, beyond the grain count)."""
+    scale = max(grains, 1) / REFERENCE_GRAINS * min(end_time, 100.0) / 100.0 * work
     if closed or slit_over_r is None:
         base = 3.0
     elif slit_over_r <= 4.0:
@@ -97,7 +136,8 @@ def case_minutes(case: Mapping, measured: Mapping[str, float] | None = None) -> 
         return max(near)
     return model_minutes(case.get("slope"), case.get("slit_over_r"), bool(case.get("closed")),
                          float(case.get("end_time") or 100.0),
-                         int(case.get("count") or REFERENCE_GRAINS))
+                         int(case.get("count") or REFERENCE_GRAINS),
+                         float(case.get("work") or 1.0))
 
 
 def _neighbours(case: Mapping, measured: Mapping[str, float] | None) -> list[float]:

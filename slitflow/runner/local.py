@@ -22,7 +22,13 @@ from slitflow import liggghts
 from slitflow.errors import SlitflowError
 from slitflow.runner.backend import RunOptions
 from slitflow.runner.case_runner import run_case
-from slitflow.runner.cost import case_minutes, longest_first, makespan, measured_minutes
+from slitflow.runner.cost import (
+    case_minutes,
+    longest_first,
+    makespan,
+    measured_minutes,
+    with_work,
+)
 from slitflow.runner.plan import Plan
 from slitflow.runner.progress import Progress, hms, say
 from slitflow.runner.status import read_status
@@ -79,6 +85,7 @@ class LocalBackend:
         todo, skipped = planned
         jobs = options.jobs or max(1, cores() // options.np)
         measured = measured_minutes(options.archive)
+        todo = with_work(todo, study_dir)
         if options.order == "longest":
             todo = longest_first(todo, measured)
         if options.dry_run:
