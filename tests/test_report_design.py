@@ -4,6 +4,7 @@ LIGGGHTS cases), copied so that nothing is written into docs/reproduction."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -68,3 +69,12 @@ def test_report_of_an_archive_writes_design_csv_and_figures(small_archive, tmp_p
         _not_blank(out / "figures" / f"{name}.png")
         assert (out / "figures" / f"{name}.svg").stat().st_size > 1000
     assert not (small_archive / "design.csv").exists()   # --out: the archive is untouched
+
+
+def test_a_bracket_open_on_one_side_reads_as_an_inequality():
+    from slitflow.report.design import _bracket
+
+    assert _bracket(4.0, 6.0) == "4.00–6.00"
+    assert _bracket(-math.inf, 5.0) == "< 5.00"
+    assert _bracket(8.0, math.inf) == "> 8.00"
+    assert _bracket(None, None) == _bracket(-math.inf, math.inf) != "> −∞"

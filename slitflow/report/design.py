@@ -7,6 +7,8 @@ design numbers of :mod:`slitflow.metrics.design` (``docs/design.md``).
 
 from __future__ import annotations
 
+import math
+
 import pandas as pd
 
 from slitflow.metrics import clogging, design
@@ -65,6 +67,17 @@ def _critical(r, tag: str) -> str:
             f"{_fmt(r.get(f'Sc_over_D_{tag}_high'))}]")
 
 
+def _bracket(low, high) -> str:
+    """The clogging bracket of a separated fit: between the largest always-clogging and the
+    smallest never-clogging S/D; one side open where the data have no case on it."""
+    lo, hi = (float(v) if v is not None else math.nan for v in (low, high))
+    if math.isinf(lo) or math.isnan(lo):
+        return MISSING if math.isinf(hi) or math.isnan(hi) else f"< {_fmt(hi)}"
+    if math.isinf(hi) or math.isnan(hi):
+        return f"> {_fmt(lo)}"
+    return f"{_fmt(lo)}–{_fmt(hi)}"
+
+
 def _range(s: pd.Series) -> str:
     s = pd.to_numeric(s, errors="coerce").dropna()
     return MISSING if s.empty else f"{_fmt(s.min())}–{_fmt(s.max())}"
@@ -87,7 +100,7 @@ def markdown_section(fits: pd.DataFrame, cases: pd.DataFrame, cfg: MetricsConfig
         rows = []
         for slope, (_, r) in zip(format_column(fits["slope"], ANGLE), fits.iterrows(),
                                  strict=True):
-            br = (f"{_fmt(r.get('bracket_low'))}–{_fmt(r.get('bracket_high'))}"
+            br = (_bracket(r.get("bracket_low"), r.get("bracket_high"))
                   if r.get("status") in ("separated", "one outcome") else MISSING)
             rows.append([slope, str(r["model"]), _fmt(r["n"], COUNT),
                          _fmt(r["n_clogged"], COUNT), str(r["status"]), _critical(r, "50"),
