@@ -15,6 +15,7 @@ for a committed report.
 
 from __future__ import annotations
 
+import copy
 import io
 from pathlib import Path
 
@@ -65,7 +66,7 @@ def png_bytes(img: np.ndarray, colours: int = 256) -> bytes:
     pal = im.quantize(colors=colours, method=Image.Quantize.FASTOCTREE,
                       dither=Image.Dither.NONE)
     buf = io.BytesIO()
-    pal.save(buf, format="PNG", compress_level=9)
+    pal.save(buf, format="PNG", compress_level=6)  # 9: 3x the time for 5 % less
     return buf.getvalue()
 
 
@@ -89,7 +90,12 @@ class Painter:
 
         self.cameras = cameras
         self.size = size
-        self.plotter = pv.Plotter(off_screen=True, window_size=list(size))
+        theme = copy.deepcopy(pv.global_theme)
+        # no multisampling: the impostors shade their own rims, and 8x MSAA (pyvista's
+        # default) more than doubles the rasterizing of a picture on a software GL
+        theme.multi_samples = 0
+        theme.anti_aliasing = None
+        self.plotter = pv.Plotter(off_screen=True, window_size=list(size), theme=theme)
         self.plotter.set_background(BACKGROUND)
         self._scene: CaseScene | None = None
         self._case_actors: list = []
