@@ -63,17 +63,18 @@ def progress(case_dir: Path) -> float:
 def adopt_progress(case_id: str, folders: list[Path], k: int) -> None:
     """Give lane ``k`` the most advanced copy of ``case_id`` among the lanes' folders, so a
     case interrupted on one lane resumes on another (the decks are identical)."""
-    mine = folders[k] / case_id
-    best = max(folders, key=lambda f: progress(f / case_id))
-    if best == folders[k] or progress(best / case_id) <= progress(mine):
+    reached = {f: progress(f / case_id) for f in folders}
+    best = max(folders, key=reached.get)
+    if reached[best] <= reached[folders[k]]:
         return
+    mine = folders[k] / case_id
     tmp = mine.with_name(mine.name + ".adopt")
     shutil.rmtree(tmp, ignore_errors=True)
     shutil.copytree(best / case_id, tmp, symlinks=True)
     shutil.rmtree(mine, ignore_errors=True)
     tmp.rename(mine)
-    print(f"lane {k}: {case_id} resumes from {best / case_id} "
-          f"(t = {progress(mine):.1f} s)", flush=True)
+    print(f"lane {k}: {case_id} resumes from {best / case_id} (t = {reached[best]:.1f} s)",
+          flush=True)
 
 
 def main() -> int:

@@ -54,13 +54,13 @@ def cell(df: pd.DataFrame, cid: str | None) -> str:
 
 def main() -> int:
     root = Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "docs/reproduction"
-    graded = metrics(root, "graded40")
-    paper = metrics(root, "paper")
+    tables = {name: metrics(root, name) for name in
+              {"graded40", "paper", *(study for _, _, (study, _), _ in ROWS)}}
     print("| outlet | graded, settled | monodisperse, settled | monodisperse, lattice (paper) |")
     print("|---|---|---|---|")
     for name, g, (study, m), lat in ROWS:
-        print(f"| {name} | {cell(graded, g)} | {cell(metrics(root, study), m)} | "
-              f"{cell(paper, lat)} |")
+        print(f"| {name} | {cell(tables['graded40'], g)} | {cell(tables[study], m)} | "
+              f"{cell(tables['paper'], lat)} |")
     print("\neach cell: %nr, state at the end, arch [H_bar], F_max^N, stop time")
     return 0
 

@@ -129,8 +129,9 @@ class PicturesInBackground:
         try:
             status, value = self._conn.recv()
         except (EOFError, OSError):
-            code = self._proc.exitcode if self._proc.join(5) is None else None
-            status, value = "error", f"the picture process died (exit code {code})"
+            self._proc.join(5)
+            status, value = "error", (f"the picture process died (exit code "
+                                      f"{self._proc.exitcode})")
         self._join()
         if status == "ok":
             return value

@@ -30,7 +30,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
-#: grains of the Table-1 block, to which :func:`model_minutes` refers
+#: grains of the Table-1 block, to which :func:`relative_work` refers
 REFERENCE_GRAINS = 7640
 #: the Table-1 deck's timestep [s] (t_c/35 of the 0.1 m grain, ``derived.timestep``)
 REFERENCE_TIMESTEP = 8.159e-5
@@ -68,11 +68,10 @@ def with_work(cases: Iterable[Mapping], study_dir: Path) -> list[dict]:
 
 
 def model_minutes(slope: float | None, slit_over_r: float | None, closed: bool,
-                  end_time: float = 100.0, grains: int = REFERENCE_GRAINS,
-                  work: float = 1.0) -> float:
+                  end_time: float = 100.0, work: float = 1.0) -> float:
     """A Table-1 case's wall time on one core [min], by regime (see the module docstring),
-    times ``work`` (:func:`relative_work`, beyond the grain count)."""
-    scale = max(grains, 1) / REFERENCE_GRAINS * min(end_time, 100.0) / 100.0 * work
+    times ``work`` (:func:`relative_work`: grains x steps per second against Table 1)."""
+    scale = min(end_time, 100.0) / 100.0 * work
     if closed or slit_over_r is None:
         base = 3.0
     elif slit_over_r <= 4.0:
@@ -136,7 +135,6 @@ def case_minutes(case: Mapping, measured: Mapping[str, float] | None = None) -> 
         return max(near)
     return model_minutes(case.get("slope"), case.get("slit_over_r"), bool(case.get("closed")),
                          float(case.get("end_time") or 100.0),
-                         int(case.get("count") or REFERENCE_GRAINS),
                          float(case.get("work") or 1.0))
 
 
