@@ -70,6 +70,36 @@ def test_no_gl_environment_really_fails():
     assert not (p.returncode == 0 and p.stdout.startswith("ok")), p.stdout
 
 
+#: A fresh process without a display: probe, then draw one sphere with pyvista; prints the
+#: window class the probe chose, the class pyvista's window has and the brightest pixel.
+DRAW_AFTER_PROBE = """
+import os
+from slitflow.render import gl
+assert gl.probe() is None
+import pyvista as pv
+pl = pv.Plotter(off_screen=True, window_size=(32, 32))
+pl.add_mesh(pv.Sphere())
+img = pl.screenshot(return_img=True)
+print(os.environ[gl.WINDOW_VARIABLE], pl.ren_win.GetClassName(), int(img.max()))
+"""
+
+
+def test_probe_picks_the_window_class_that_drew(has_gl):
+    """Without a display VTK would try X first and warn "bad X server connection"; after the
+    probe the process creates the window class that drew the probe's sphere, with no warning."""
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", gl.WINDOW_VARIABLE)}
+    p = subprocess.run([sys.executable, "-c", DRAW_AFTER_PROBE], capture_output=True,
+                       text=True, env=env, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    chosen, created, brightest = p.stdout.split()
+    assert chosen in gl.WINDOW_CLASSES and created == chosen
+    assert int(brightest) > 0
+    assert "bad X server connection" not in p.stderr
+
+
 def test_synthetic_clusters_colour_size_and_barrier(has_gl, tmp_path):
     from slitflow.render.camera import study_cameras
     from slitflow.render.picture import Painter, png_bytes

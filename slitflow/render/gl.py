@@ -5,6 +5,12 @@ none works it may not raise but crash the interpreter in the GL layer (a segment
 ``vtkEGLRenderWindow``), so the question is asked once per process in a child process that
 renders a small sphere and reads the pixels back; the verdict is cached. A report then skips
 its pictures with one note, and ``slitflow render`` stops with a one-line error (exit 2).
+
+VTK 9.4+ tries the X window first and, without a display, prints "bad X server connection"
+before it falls back to EGL. The probe reports the window class that drew the sphere, and
+that class becomes this process's default (``VTK_DEFAULT_OPENGL_WINDOW``, VTK's runtime
+setting; processes started afterwards inherit it), so pictures are drawn without the failed
+attempt and its warning. A class the user has set is kept.
 """
 
 from __future__ import annotations
@@ -16,7 +22,7 @@ import sys
 
 from slitflow.errors import SlitflowError
 
-__all__ = ["RenderUnavailable", "assume", "probe", "require", "reset"]
+__all__ = ["WINDOW_VARIABLE", "RenderUnavailable", "assume", "probe", "require", "reset"]
 
 #: The child: a 16 x 16 off-screen window, one sphere, the pixels read back; prints the
 #: window class when the sphere is drawn (some pixels differ from the black background).
@@ -36,6 +42,12 @@ grab = vtkWindowToImageFilter(); grab.SetInput(win); grab.Update()
 px = vtk_to_numpy(grab.GetOutput().GetPointData().GetScalars())
 print("ok" if px.max() > 0 else "blank", win.GetClassName())
 """
+
+#: VTK's environment variable naming the OpenGL window class to create.
+WINDOW_VARIABLE = "VTK_DEFAULT_OPENGL_WINDOW"
+
+#: Window classes the probe may report (VTK's runtime settings page).
+WINDOW_CLASSES = ("vtkXOpenGLRenderWindow", "vtkEGLRenderWindow", "vtkOSOpenGLRenderWindow")
 
 #: Seconds the child may take (it is a second or two; a loaded machine stretches that).
 TIMEOUT = 900.0
@@ -72,6 +84,9 @@ def _ask() -> str | None:
     except subprocess.TimeoutExpired:
         return f"the OpenGL probe did not finish in {TIMEOUT:.0f} s ({_display_note()})"
     if p.returncode == 0 and p.stdout.startswith("ok"):
+        window = p.stdout.split()[-1]
+        if window in WINDOW_CLASSES:
+            os.environ.setdefault(WINDOW_VARIABLE, window)
         return None
     if p.returncode < 0:
         how = f"crashed ({signal.Signals(-p.returncode).name})"
