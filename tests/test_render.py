@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import os
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -62,9 +64,6 @@ def _differs(a: np.ndarray, b: np.ndarray, at: np.ndarray, tol: int = 30) -> np.
 
 def test_no_gl_environment_really_fails():
     """The NO_GL environment makes VTK's test render fail for real (here a crash in EGL)."""
-    import subprocess
-    import sys
-
     p = subprocess.run([sys.executable, "-c", gl.PROBE], env=NO_GL, capture_output=True,
                        text=True, timeout=gl.TIMEOUT)
     assert not (p.returncode == 0 and p.stdout.startswith("ok")), p.stdout
@@ -87,9 +86,6 @@ print(os.environ[gl.WINDOW_VARIABLE], pl.ren_win.GetClassName(), int(img.max()))
 def test_probe_picks_the_window_class_that_drew(has_gl):
     """Without a display VTK would try X first and warn "bad X server connection"; after the
     probe the process creates the window class that drew the probe's sphere, with no warning."""
-    import subprocess
-    import sys
-
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", gl.WINDOW_VARIABLE)}
     p = subprocess.run([sys.executable, "-c", DRAW_AFTER_PROBE], capture_output=True,
                        text=True, env=env, timeout=600)

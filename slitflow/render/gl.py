@@ -22,7 +22,8 @@ import sys
 
 from slitflow.errors import SlitflowError
 
-__all__ = ["WINDOW_VARIABLE", "RenderUnavailable", "assume", "probe", "require", "reset"]
+__all__ = ["WINDOW_CLASSES", "WINDOW_VARIABLE", "RenderUnavailable", "assume", "probe", "require",
+           "reset"]
 
 #: The child: a 16 x 16 off-screen window, one sphere, the pixels read back; prints the
 #: window class when the sphere is drawn (some pixels differ from the black background).
