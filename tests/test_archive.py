@@ -153,6 +153,10 @@ def test_user_errors_are_one_line_and_write_nothing(smoke_done, tmp_path):
     assert slitflow_cli("archive", str(smoke_done), "--out", str(arch)).returncode == 0
     res = slitflow_cli("report", str(arch), "--intervals", "5", "--out", str(tmp_path / "r"))
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and "--intervals" in res.stderr
+    res = slitflow_cli("report", str(arch), "--clog-min-retained", "1.5",
+                       "--out", str(tmp_path / "r2"))
+    assert res.returncode == 2 and res.stderr.count("\n") == 1
+    assert "--clog-min-retained" in res.stderr and not (tmp_path / "r2").exists()
     res = slitflow_cli("run", str(smoke_done), "--archive", str(tmp_path / "nope"))
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and "archive" in res.stderr
 

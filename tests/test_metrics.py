@@ -139,6 +139,21 @@ def test_jammed_definition():
     assert core.is_jammed(t, stopped, gm, 0.0, MetricsConfig(clog_requires_arch=False))
 
 
+def test_jammed_with_a_minimum_retained_fraction():
+    t = np.arange(0, 2.0, 0.01)
+    gm = 1.3
+    stopped = np.minimum(t, 1.0) * 10 * gm       # 13 kg passed, then nothing
+    half = MetricsConfig(clog_min_retained=0.5)
+    # 13 of 20 kg passed: 35 % retained, below one half: the slit drained past its arch
+    assert core.is_jammed(t, stopped, gm, 0.1)
+    assert not core.is_jammed(t, stopped, gm, 0.1, half, released_mass=20.0)
+    # 13 of 100 kg passed: 87 % retained
+    assert core.is_jammed(t, stopped, gm, 0.1, half, released_mass=100.0)
+    assert not core.is_jammed(t, stopped, gm, 0.1, half)   # no released mass: cannot hold
+    flowing = np.minimum(t, 1.9) * 10 * gm
+    assert not core.is_jammed(t, flowing, gm, 0.1, half, released_mass=1000.0)
+
+
 def test_clog_time_is_the_last_growth_of_the_passed_mass():
     t = np.arange(0, 2.0, 0.01)
     gm = 1.3

@@ -26,6 +26,9 @@ FLAGS = {
     "--clog-window": ("clog_window", "final window of the clogging test [s] (0.2)"),
     "--clog-tolerance": ("clog_tolerance_grains",
                          "jammed: passed mass grows < this many grains over the window (0.5)"),
+    "--clog-min-retained": ("clog_min_retained",
+                            "jammed: at least this fraction of the released mass stays "
+                            "upstream (0: any jam)"),
     "--gauge-upstream": ("gauge_upstream_D", "approach gauge upstream of the barrier [D] (10)"),
     "--confidence": ("confidence", "confidence level of the Wilson interval (0.95)"),
 }
@@ -78,6 +81,8 @@ def config_from_args(args) -> MetricsConfig:
     cfg = dataclasses.replace(MetricsConfig(), **kw)
     if cfg.n_intervals < 1:
         raise SlitflowError("--intervals must be at least 1")
+    if not 0 <= cfg.clog_min_retained < 1:
+        raise SlitflowError("--clog-min-retained must be a fraction in [0, 1)")
     if not 0 < cfg.confidence < 1:
         raise SlitflowError("--confidence must be between 0 and 1")
     return cfg

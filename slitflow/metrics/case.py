@@ -216,7 +216,8 @@ def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResu
             fr_times, halted = fr.time, core.halted_intervals(fr.count, ke, cfg)
         arch = core.arch_from_history(fr_times, halted.reshape(-1, cfg.n_intervals), fm.t0, cfg)
         row["arch_height_over_Hbar"] = arch.arch_height_over_Hbar
-        row["jammed"] = core.is_jammed(tt, pm, grain_mass, arch.arch_height_over_Hbar, cfg)
+        row["jammed"] = core.is_jammed(tt, pm, grain_mass, arch.arch_height_over_Hbar, cfg,
+                                       released_mass=released)
         if row["jammed"]:
             row["t_clog"] = core.clog_time(tt, pm, grain_mass, cfg)
     else:

@@ -43,6 +43,10 @@ class MetricsConfig:
     clog_tolerance_grains: float = 0.5
     #: Jammed also requires a halted arch at the end (arch height > 0).
     clog_requires_arch: bool = True
+    #: Jammed also requires that at least this fraction of the released mass stays upstream
+    #: (0: any standing jam counts). A design reading: a slit that jams after most of the mass
+    #: has passed has not retained the flow.
+    clog_min_retained: float = 0.0
     #: Approach gauge section, upstream of the barrier's face, in grain diameters (by default
     #: the section the deck writes into the series: :mod:`slitflow.study.derive`).
     gauge_upstream_D: float = APPROACH_GAUGE_UPSTREAM_D

@@ -300,9 +300,12 @@ def approach_from_series(t, ap_count, ap_vx, ap_depth, t0: float, *, diameter: f
 
 
 def is_jammed(t: np.ndarray, passed_mass: np.ndarray, grain_mass: float,
-              arch_height_over_Hbar: float, cfg: MetricsConfig = DEFAULT) -> bool:
+              arch_height_over_Hbar: float, cfg: MetricsConfig = DEFAULT, *,
+              released_mass: float = math.nan) -> bool:
     """Permanently jammed: passed mass grows by less than ``clog_tolerance_grains`` grains over
-    the final ``clog_window`` seconds and (if ``clog_requires_arch``) an arch stands at the end.
+    the final ``clog_window`` seconds, (if ``clog_requires_arch``) an arch stands at the end,
+    and (if ``clog_min_retained`` > 0) at least that fraction of ``released_mass`` has not
+    passed. Without a released mass the retention condition cannot hold: not jammed.
     """
     t = np.asarray(t, float)
     pm = np.asarray(passed_mass, float)
@@ -311,8 +314,12 @@ def is_jammed(t: np.ndarray, passed_mass: np.ndarray, grain_mass: float,
     tail = t >= t[-1] - cfg.clog_window
     growth = float(pm[-1] - pm[tail][0])
     stopped = growth < cfg.clog_tolerance_grains * grain_mass
-    if cfg.clog_requires_arch:
-        return bool(stopped and arch_height_over_Hbar > 0)
+    if cfg.clog_requires_arch and not arch_height_over_Hbar > 0:
+        return False
+    if cfg.clog_min_retained > 0:
+        retained = 1.0 - float(pm[-1]) / released_mass if released_mass > 0 else math.nan
+        if not retained >= cfg.clog_min_retained:
+            return False
     return bool(stopped)
 
 

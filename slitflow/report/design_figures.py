@@ -35,35 +35,76 @@ def _legend(ax, **kw):
         ax.legend(fontsize=7, **kw)
 
 
+def _draw_fit(ax, fit, xs, colour, confidence, style, label, at_extra=0.0) -> None:
+    """A fitted logistic curve and its pointwise band over the tested S/D range."""
+    grid = np.linspace(xs.min() - 0.5, xs.max() + 0.5, 200)
+    p, lo, hi = clogging.predict_band(fit, grid, at_extra=at_extra, confidence=confidence)
+    ax.plot(grid, p, style, color=colour, lw=1.2, label=label)
+    ax.fill_between(grid, lo, hi, color=colour, alpha=0.12 if style == "-" else 0.06)
+
+
 def fig_design_chart(metrics: pd.DataFrame, confidence: float, out: Path) -> list[Path]:
-    """P(clog) vs S/D per slope: cell points with Wilson intervals and n, and the per-slope
-    logistic fit with its confidence band (or the separation bracket, shaded)."""
+    """P(clog) vs S/D, one panel per slope: the cell proportions with their Wilson intervals
+    and n; the per-slope logistic fit with its band and S_c/D at P = 0.5 with its profile
+    interval (or, separated, the bracket shaded); and the fit with slope as a covariate,
+    evaluated at the panel's slope, dashed."""
     o = clogging.open_outcomes(metrics)
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for i, (slope, g) in enumerate(o.groupby("slope", sort=True)):
-        c = f"C{i}"
+    slopes = sorted(o["slope"].unique()) or [float("nan")]
+    ncol = min(len(slopes), 3)
+    nrow = -(-len(slopes) // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.6 * ncol, 3.0 * nrow), squeeze=False,
+                             sharex=True, sharey=True)
+    pooled = None
+    if o["slope"].nunique() > 1:
+        pooled = {s: clogging.logistic_fit(o["S_over_D"], o["clogged"], o["slope"], at=s,
+                                           confidence=confidence) for s in slopes}
+    xs_all = o["S_over_D"].to_numpy(float) if len(o) else np.array([1.0])
+    for i, slope in enumerate(slopes):
+        ax = axes[i // ncol][i % ncol]
+        g = o[o["slope"] == slope]
+        c = f"C{i % 10}"
         cells = g.groupby("S_over_D")["clogged"].agg(["sum", "count"])
         ci = np.array([wilson_interval(int(k), int(n), confidence)
-                       for k, n in zip(cells["sum"], cells["count"], strict=True)])
+                       for k, n in zip(cells["sum"], cells["count"], strict=True)]
+                      ).reshape(-1, 3)
         xs = cells.index.to_numpy(float)
         ax.errorbar(xs, ci[:, 0], yerr=[ci[:, 0] - ci[:, 1], ci[:, 2] - ci[:, 0]], fmt="o",
-                    color=c, capsize=3, label=f"θ = {slope:g}°")
-        for x, p, n in zip(xs, ci[:, 0], cells["count"], strict=True):
-            ax.annotate(f"n={int(n)}", (x, p), textcoords="offset points", xytext=(4, 4),
+                    color=c, capsize=3, ms=4, label=f"cells, Wilson {confidence:.0%}")
+        for x, pr, n in zip(xs, ci[:, 0], cells["count"], strict=True):
+            ax.annotate(f"{int(n)}", (x, pr), textcoords="offset points", xytext=(3, 3),
                         fontsize=6, color=c)
         fit = clogging.logistic_fit(g["S_over_D"], g["clogged"], confidence=confidence)
         if fit.status == "fitted":
-            grid = np.linspace(xs.min() - 0.5, xs.max() + 0.5, 200)
-            p, lo, hi = clogging.predict_band(fit, grid, confidence=confidence)
-            ax.plot(grid, p, "-", color=c)
-            ax.fill_between(grid, lo, hi, color=c, alpha=0.15)
-        elif fit.status == "separated":
-            ax.axvspan(*sorted(fit.bracket), color=c, alpha=0.12)
-    ax.set_xlabel("S/D [-]")
-    ax.set_ylabel("P(clog) [-]")
-    ax.set_ylim(-0.05, 1.05)
-    ax.grid(alpha=0.3)
-    _legend(ax)
+            _draw_fit(ax, fit, xs_all, c, confidence, "-", "fit per slope")
+            sc = fit.critical.get(0.5)
+            if sc is not None and np.isfinite(sc.estimate):
+                lo, hi = (np.clip(v, xs_all.min() - 0.5, xs_all.max() + 0.5)
+                          for v in (sc.low, sc.high))
+                ax.plot([lo, hi], [0.5, 0.5], "-", color="k", lw=2.5, alpha=0.6,
+                        label="S_c/D (P=0.5), profile CI")
+                ax.plot([sc.estimate], [0.5], "D", color="k", ms=4)
+        elif fit.status in ("separated", "one outcome") and np.all(np.isfinite(fit.bracket)):
+            ax.axvspan(*sorted(fit.bracket), color=c, alpha=0.15, label="bracket (separated)")
+        if pooled is not None and pooled[slope].status == "fitted":
+            _draw_fit(ax, pooled[slope], xs_all, "0.3", confidence, "--", "slope covariate")
+        ax.set_title(f"θ = {slope:g}°", fontsize=9)
+        ax.set_ylim(-0.05, 1.05)
+        ax.grid(alpha=0.3)
+        if i % ncol == 0:
+            ax.set_ylabel("P(clog) [-]")
+        if i // ncol == nrow - 1 or i + ncol >= len(slopes):
+            ax.set_xlabel("S/D [-]")
+            ax.xaxis.set_tick_params(labelbottom=True)
+    for j in range(len(slopes), nrow * ncol):
+        axes[j // ncol][j % ncol].set_visible(False)
+    handles = {}
+    for ax in axes.flat:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(lab, h)
+    if handles:
+        fig.legend(handles.values(), handles.keys(), loc="lower center", ncol=4, fontsize=7,
+                   bbox_to_anchor=(0.5, 0.0))
+    fig.tight_layout(rect=(0, 0.07 if nrow > 1 else 0.12, 1, 1))
     return _save(fig, out, "design_chart")
 
 
