@@ -109,22 +109,23 @@ PAPER_REPORT_CASES = ["theta20_closed", "theta20_Sr2", "theta20_Sr3", "theta40_c
                       "theta40_Sr10"]
 
 
-def paper_subset(root: Path, cases: list[str]) -> Path:
-    """An archive at ``root`` holding ``cases`` of the committed reproduction archive (real
-    Table-1 LIGGGHTS cases), copied so that nothing is written into docs/reproduction."""
+def paper_subset(root: Path, cases: list[str], source: Path = PAPER_ARCHIVE) -> Path:
+    """An archive at ``root`` holding ``cases`` of a committed reproduction archive (real
+    LIGGGHTS cases; by default the Table-1 paper study's), copied so that nothing is written
+    into docs/reproduction."""
     import json
 
-    if not (PAPER_ARCHIVE / "archive.json").is_file():
-        pytest.skip("the reproduction archive is not in this checkout")
+    if not (source / "archive.json").is_file():
+        pytest.skip(f"the reproduction archive {source.name} is not in this checkout")
     (root / "cases").mkdir(parents=True)
-    idx = json.loads((PAPER_ARCHIVE / "archive.json").read_text())
+    idx = json.loads((source / "archive.json").read_text())
     idx["cases"] = {k: v for k, v in idx["cases"].items() if k in cases}
-    study = json.loads((PAPER_ARCHIVE / "study.json").read_text())
+    study = json.loads((source / "study.json").read_text())
     study["cases"] = [c for c in study["cases"] if c["id"] in cases]
     (root / "archive.json").write_text(json.dumps(idx))
     (root / "study.json").write_text(json.dumps(study))
     for cid in cases:
-        shutil.copy(PAPER_ARCHIVE / "cases" / f"{cid}.h5", root / "cases" / f"{cid}.h5")
+        shutil.copy(source / "cases" / f"{cid}.h5", root / "cases" / f"{cid}.h5")
     return root
 
 

@@ -93,3 +93,38 @@ def test_graded_case_metrics_are_in_d50(graded_ran):
     assert row["released_mass"] == pytest.approx(gr["released_mass"])
     assert 0.0 <= row["pct_not_retained"] <= 100.0
     assert abs(row["mass_balance_error"]) < physics.sphere_mass(gr["d_max"], 2500.0)
+
+
+@pytest.mark.liggghts
+def test_per_class_rows_match_the_files_liggghts_wrote(graded_ran):
+    """classes.csv's numbers, recounted from passed_particles.txt and the last dump frame."""
+    from slitflow.metrics.classes import DEPOSIT_BAND_D
+
+    manifest = json.loads((graded_ran / "case.json").read_text())
+    gr = manifest["derived"]["grading"]
+    density = manifest["parameters"]["particles"]["density"]
+    res = case_metrics(graded_ran)
+    rows = res.classes
+    assert [r["size_class"] for r in rows] == [1, 2, 3, 4]
+    assert sum(r["released_count"] for r in rows) == gr["count"]
+    diam = np.array([c["diameter"] for c in gr["classes"]])
+    passed = np.loadtxt(graded_ran / "post" / "passed_particles.txt", comments="#", ndmin=2)
+    assert len(passed) > 0, "nothing passed the slit: the test would not test the passed part"
+    pd_ = passed[:, 2]   # id time diameter x y z vx vy vz
+    for r, d in zip(rows, diam, strict=True):
+        mine = np.isclose(pd_, d, rtol=1e-3)   # the file has 4 significant digits
+        assert r["passed_count"] == int(mine.sum())
+        assert r["passed_mass"] == pytest.approx(physics.sphere_mass(pd_[mine], density).sum())
+        assert r["pct_passed"] == pytest.approx(100 * r["passed_mass"] / r["released_mass"])
+    assert sum(r["passed_count"] for r in rows) == len(pd_)
+    last = sorted((graded_ran / "post").glob("particles_*.dump"),
+                  key=lambda p: int(p.stem.split("_")[-1]))[-1]
+    f = _frame(last)
+    bx = manifest["derived"]["barrier"]["x"]
+    band = (f[:, 2] < bx) & (f[:, 2] >= bx - DEPOSIT_BAND_D * gr["curve"]["d50"])
+    band &= ~np.isin(f[:, 0], passed[:, 0])   # passed after the last frame: not retained
+    for r in rows:
+        mine = band & (f[:, 1] == r["size_class"])
+        assert r["deposit_count"] == int(mine.sum())
+        if mine.any():
+            assert r["deposit_mean_height"] == pytest.approx(f[mine, 4].mean(), rel=1e-5)

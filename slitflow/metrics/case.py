@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from slitflow.metrics import core, design
+from slitflow.metrics.classes import class_rows
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.openings import opening_columns, opening_rows, openings_of
 from slitflow.metrics.tables import (
@@ -57,6 +58,8 @@ class CaseResult:
     flags: list[str] = field(default_factory=list)
     #: Per opening of a barrier given by its openings (:mod:`slitflow.metrics.openings`).
     openings: list[dict] = field(default_factory=list)
+    #: Per size class of a grain-size distribution (:mod:`slitflow.metrics.classes`).
+    classes: list[dict] = field(default_factory=list)
 
     @property
     def problems(self) -> list[str]:
@@ -228,8 +231,10 @@ def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResu
         row.update(opening_columns(per_opening))
         if t.passed is None:
             flags.append("no passed_particles.txt: passed mass per opening is 0")
+    per_class = class_rows(cj, t.passed, t.final)
     row["flags"] = "; ".join(flags)
-    return CaseResult(row, True, arch=arch, series=s, flags=flags, openings=per_opening)
+    return CaseResult(row, True, arch=arch, series=s, flags=flags, openings=per_opening,
+                      classes=per_class)
 
 
 def case_metrics(case_dir: str | Path, cfg: MetricsConfig = DEFAULT) -> CaseResult:

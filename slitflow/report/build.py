@@ -23,6 +23,7 @@ from slitflow.folders import load_manifest
 from slitflow.io.metrics_h5 import write_metrics_h5
 from slitflow.metrics.baseline import baseline_comparison
 from slitflow.metrics.case import CaseResult
+from slitflow.metrics.classes import class_table
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.study import (
     axis_columns,
@@ -99,6 +100,18 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
         out += _md_table(pd.DataFrame(per_opening), [
             "case", "opening", "y_low", "y_high", "z_low", "z_high", "passed_mass",
             "pct_passed", "arch_height_over_H"])
+        out.append("")
+    per_class = class_table(rep.results)
+    if not per_class.empty:
+        out += ["## Per size class", "",
+                "Each size class of the grain-size distribution: released and passed mass "
+                "(passed grains given to the class of the nearest diameter), the percentage of "
+                "the class that passed, and the retained grains of the class upstream of the "
+                "barrier at the last frame with their mean and highest centre above the bed "
+                "(docs/metrics.md). Full table: `classes.csv`.", ""]
+        out += _md_table(per_class, ["case", "size_class", "diameter", "released_mass",
+                                     "passed_mass", "pct_passed", "deposit_count",
+                                     "deposit_mean_height", "deposit_max_height"])
         out.append("")
     if not rep.summary.empty and "clog_probability" in rep.summary:
         s = rep.summary[~rep.summary["closed"].astype(bool)]
@@ -300,6 +313,9 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
     if comparison is not None:
         atomic_write_text(dest / "comparison.csv", comparison.to_csv(index=False))
     atomic_write_text(dest / "replicates.csv", summary.to_csv(index=False))
+    per_class = class_table(results)
+    if not per_class.empty:
+        atomic_write_text(dest / "classes.csv", per_class.to_csv(index=False))
     atomic_write_text(dest / "design.csv", design_csv.to_csv(index=False))
     drawing = None
     if pictures:

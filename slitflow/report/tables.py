@@ -106,6 +106,11 @@ COLUMNS = _columns(
     Column("y_low", "y low", LENGTH), Column("y_high", "y high", LENGTH),
     Column("z_low", "z low", LENGTH), Column("z_high", "z high", LENGTH),
     Column("passed_mass", "passed", MASS),
+    Column("size_class", "class", COUNT), Column("diameter", "D_k", LENGTH),
+    Column("released_mass", "released", MASS),
+    Column("deposit_count", "retained grains", COUNT),
+    Column("deposit_mean_height", "mean height", LENGTH),
+    Column("deposit_max_height", "top height", LENGTH),
 )
 
 
