@@ -25,9 +25,10 @@ from slitflow.report.tables import (
 )
 
 #: Per-case columns of design.csv (level "case").
-CASE_COLUMNS = ["case", "slope", "slit_over_r", "S_over_D", "closed", "state", "jammed",
-                "t_clog", "t_end", "froude", "approach_velocity", "approach_depth", "F_max_N",
-                "F_st_N", *design.COLUMNS]
+CASE_COLUMNS = ["case", "seed", "slope", "slit_over_r", "S_over_D", "closed", "state",
+                "jammed", "t_clog", "t_end", "pct_not_retained", "arch_height_over_Hbar",
+                "froude", "approach_velocity", "approach_depth", "F_max_N", "F_st_N",
+                *design.COLUMNS]
 
 
 #: Per-slope columns of design.csv (level "slope"), present whether or not a fit succeeded.
