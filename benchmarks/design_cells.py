@@ -7,7 +7,8 @@ Reads the per-case rows of ``design.csv`` of a design report (``slitflow report`
 archive pooled with the replicate archives) and prints, per (slope, S/r) cell: n, every run as
 seed: %nr and t_clog (or "free" with its end time), the clogging probability with its Wilson
 interval and, with a second report folder (the same archives reported with another clogging
-reading, e.g. ``--clog-min-retained 0.5``), that reading's probability beside it.
+reading, e.g. ``--clog-min-retained 0.5``), that reading's probability beside it; then the
+per-slope rows of each ``design.csv`` (S_c/D with its interval, or the separation bracket).
 """
 
 from __future__ import annotations
@@ -39,6 +40,24 @@ def run_text(r) -> str:
     return f"{int(r['seed'])}: {r['pct_not_retained']:.1f} %, {when}"
 
 
+def _ci(r, tag: str) -> str:
+    if r["status"] != "fitted":
+        lo, hi = r["bracket_low"], r["bracket_high"]
+        return f"bracket {lo:g}–{hi:g}" if r["status"] != "one outcome" else f"> {lo:g}"
+    return (f"{r[f'Sc_over_D_{tag}']:.2f} [{r[f'Sc_over_D_{tag}_low']:.2f}, "
+            f"{r[f'Sc_over_D_{tag}_high']:.2f}]")
+
+
+def fits(report: Path, slopes: list[float]) -> list[list[str]]:
+    """Rows (reading, slope, model, S_c/D at 0.5 and 0.9, McFadden R²) of design.csv."""
+    d = pd.read_csv(report / "design.csv")
+    d = d[(d["level"] == "slope") & d["slope"].isin(slopes)]
+    return [[report.name, f"{r['slope']:g}°", r["model"], f"{int(r['n'])}",
+             _ci(r, "50"), _ci(r, "90") if r["status"] == "fitted" else "",
+             f"{r['mcfadden_r2']:.2f}" if r["status"] == "fitted" else ""]
+            for _, r in d.sort_values(["model", "slope"]).iterrows()]
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("report", type=Path)
@@ -63,6 +82,12 @@ def main(argv: list[str] | None = None) -> int:
             if other is not None:
                 o = other[(other["slope"] == slope) & (other["slit_over_r"] == sr)]
                 row.append(probability(o) if len(o) else "–")
+            print("| " + " | ".join(row) + " |")
+    print()
+    print("| reading | θ | model | n | S_c/D at P = 0.5 [95 %] | at P = 0.9 | McFadden R² |")
+    print("|---|---|---|---|---|---|---|")
+    for rep in [args.report] + ([args.other] if args.other else []):
+        for row in fits(rep, args.slopes):
             print("| " + " | ".join(row) + " |")
     return 0
 
