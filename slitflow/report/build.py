@@ -55,6 +55,7 @@ class ReportResult:
     comparison: pd.DataFrame | None = None
     design_fits: pd.DataFrame | None = None
     design_cases: pd.DataFrame | None = None
+    classes: pd.DataFrame | None = None  # per size class (classes.csv), graded studies only
     pictures: object = None  # slitflow.render.study.StudyPictures, when drawn
 
     def __post_init__(self):
@@ -101,8 +102,8 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
             "case", "opening", "y_low", "y_high", "z_low", "z_high", "passed_mass",
             "pct_passed", "arch_height_over_H"])
         out.append("")
-    per_class = class_table(rep.results)
-    if not per_class.empty:
+    per_class = rep.classes
+    if per_class is not None and not per_class.empty:
         out += ["## Per size class", "",
                 "Each size class of the grain-size distribution: released and passed mass "
                 "(passed grains given to the class of the nearest diameter), the percentage of "
@@ -307,13 +308,14 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
     everything = pd.concat([df, pooled], ignore_index=True)
     summary = replicate_summary(everything, cfg)
     fits, cases, design_csv = design_table(everything, cfg)
+    per_class = class_table(results)
     rep = ReportResult(root, df, summary, results, notes=notes, out=dest, archive=archive,
-                       comparison=comparison, design_fits=fits, design_cases=cases)
+                       comparison=comparison, design_fits=fits, design_cases=cases,
+                       classes=per_class)
     atomic_write_text(dest / "metrics.csv", df.to_csv(index=False))
     if comparison is not None:
         atomic_write_text(dest / "comparison.csv", comparison.to_csv(index=False))
     atomic_write_text(dest / "replicates.csv", summary.to_csv(index=False))
-    per_class = class_table(results)
     if not per_class.empty:
         atomic_write_text(dest / "classes.csv", per_class.to_csv(index=False))
     atomic_write_text(dest / "design.csv", design_csv.to_csv(index=False))
