@@ -37,6 +37,10 @@ def test_pooled_seeds_count_as_replicates_and_a_seed_already_held_does_not(
     n_cases = sum(1 for p in base.iterdir() if (p / "case.json").exists())
     assert "Replicates pooled from" in report and f"{2 * n_cases} finished case(s)" in report
     assert "0 finished case(s)" in report  # the study itself adds nothing
+    # design.csv names the study each case row comes from, so pooled case ids stay apart
+    rows = pd.read_csv(base / "design.csv").query("level == 'case'")
+    assert rows["source"].value_counts().to_dict() == {"reps": 2 * n_cases, base.name: n_cases}
+    assert not rows.duplicated(["source", "case"]).any()
     # metrics.csv keeps this study's own cases only
     assert sorted(pd.read_csv(base / "metrics.csv")["case"]) == sorted(
         p.name for p in base.iterdir() if (p / "case.json").exists())

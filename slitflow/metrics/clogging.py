@@ -234,20 +234,40 @@ def open_outcomes(metrics: pd.DataFrame) -> pd.DataFrame:
         "t_clog": pd.to_numeric(d["t_clog"], errors="coerce")})
 
 
+@dataclass
+class SlopeFit:
+    """One fitted model evaluated at one slope: ``model`` is "per slope" (the cases of that
+    slope alone) or "slope covariate" (every case, slope as a covariate, evaluated at it)."""
+
+    slope: float
+    model: str
+    fit: LogisticFit
+
+
+def slope_fits(metrics: pd.DataFrame, confidence: float = 0.95) -> list[SlopeFit]:
+    """The per-slope fit of every slope, then, with more than one slope, the slope-covariate
+    fit evaluated at each: the fits the design table lists and the design chart draws."""
+    o = open_outcomes(metrics)
+    out = [SlopeFit(slope, "per slope",
+                    logistic_fit(g["S_over_D"], g["clogged"], confidence=confidence))
+           for slope, g in o.groupby("slope", sort=True)]
+    if o["slope"].nunique() > 1:
+        out += [SlopeFit(slope, "slope covariate",
+                         logistic_fit(o["S_over_D"], o["clogged"], o["slope"], at=slope,
+                                      confidence=confidence))
+                for slope in sorted(o["slope"].unique())]
+    return out
+
+
+def fits_table(fits: list[SlopeFit]) -> pd.DataFrame:
+    """One row per :class:`SlopeFit`: slope, model and the fit's :meth:`LogisticFit.summary`."""
+    return pd.DataFrame([{"slope": f.slope, "model": f.model, **f.fit.summary()} for f in fits])
+
+
 def fits_per_slope(metrics: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame:
     """One row per slope for the per-slope fit (``model = "per slope"``) and one per slope for
     the pooled fit with slope as a covariate (``model = "slope covariate"``)."""
-    o = open_outcomes(metrics)
-    rows = []
-    for slope, g in o.groupby("slope", sort=True):
-        f = logistic_fit(g["S_over_D"], g["clogged"], confidence=confidence)
-        rows.append({"slope": slope, "model": "per slope", **f.summary()})
-    if o["slope"].nunique() > 1:
-        for slope in sorted(o["slope"].unique()):
-            f = logistic_fit(o["S_over_D"], o["clogged"], o["slope"], at=slope,
-                             confidence=confidence)
-            rows.append({"slope": slope, "model": "slope covariate", **f.summary()})
-    return pd.DataFrame(rows)
+    return fits_table(slope_fits(metrics, confidence))
 
 
 def clog_survival(t_end, t_clog, clogged) -> pd.DataFrame:

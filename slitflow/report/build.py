@@ -246,7 +246,7 @@ def pooled_replicates(df: pd.DataFrame, pool: Sequence[str | Path], cfg: Metrics
         other = other[other["state"] == "done"]
         take = [k in groups and (k, s) not in keys
                 for k, s in zip(replicate_keys(other), other["seed"], strict=True)]
-        chosen = other[take]
+        chosen = other[take].assign(source=Path(src).resolve().name)
         frames.append(chosen)
         notes.append(f"Replicates pooled from {src}: {len(chosen)} finished case(s) "
                      f"({', '.join(chosen['case']) or 'none'}) share a slope, S/r, slit count "
@@ -305,12 +305,13 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
                      "rolling, packing seed and open width.")
     pooled, pool_notes = pooled_replicates(df, pool, cfg)
     notes += pool_notes
-    everything = pd.concat([df, pooled], ignore_index=True)
+    everything = pd.concat([df.assign(source=root.resolve().name), pooled], ignore_index=True)
     summary = replicate_summary(everything, cfg)
-    fits, cases, design_csv = design_table(everything, cfg)
+    design = design_table(everything, cfg)
     per_class = class_table(results)
     rep = ReportResult(root, df, summary, results, notes=notes, out=dest, archive=archive,
-                       comparison=comparison, design_fits=fits, design_cases=cases,
+                       comparison=comparison, design_fits=design.fits,
+                       design_cases=design.cases,
                        classes=per_class)
     atomic_write_text(dest / "metrics.csv", df.to_csv(index=False))
     if comparison is not None:
@@ -318,7 +319,7 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
     atomic_write_text(dest / "replicates.csv", summary.to_csv(index=False))
     if not per_class.empty:
         atomic_write_text(dest / "classes.csv", per_class.to_csv(index=False))
-    atomic_write_text(dest / "design.csv", design_csv.to_csv(index=False))
+    atomic_write_text(dest / "design.csv", design.csv.to_csv(index=False))
     drawing = None
     if pictures:
         from slitflow.render.report import PicturesInBackground
@@ -332,7 +333,7 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
             from slitflow.report.figures import all_figures
             from slitflow.report.sweep_figures import sweep_figures
             figs = all_figures(df, results, summary, dest / "figures", comparison)
-            figs.update(design_figures(everything, cases, cfg.confidence, dest / "figures"))
+            figs.update(design_figures(everything, design, cfg.confidence, dest / "figures"))
             sweeps = sweep_figures(summary, dest / "figures")  # shown before the per-case ones
             per_case = {k: v for k, v in figs.items() if k.startswith("Case ")}
             rep.figures = {k: v for k, v in figs.items() if k not in per_case} | sweeps | per_case

@@ -8,6 +8,7 @@ design numbers of :mod:`slitflow.metrics.design` (``docs/design.md``).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import pandas as pd
 
@@ -25,7 +26,7 @@ from slitflow.report.tables import (
 )
 
 #: Per-case columns of design.csv (level "case").
-CASE_COLUMNS = ["case", "seed", "slope", "slit_over_r", "S_over_D", "closed", "state",
+CASE_COLUMNS = ["source", "case", "seed", "slope", "slit_over_r", "S_over_D", "closed", "state",
                 "jammed", "t_clog", "t_end", "pct_not_retained", "arch_height_over_Hbar",
                 "froude", "approach_velocity", "approach_depth", "F_max_N", "F_st_N",
                 *design.COLUMNS]
@@ -45,16 +46,29 @@ def case_table(metrics: pd.DataFrame) -> pd.DataFrame:
     return d[[c for c in CASE_COLUMNS if c in d]].reset_index(drop=True)
 
 
-def design_table(metrics: pd.DataFrame, cfg: MetricsConfig
-                 ) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
-    """(fits, cases, design.csv): the per-slope fits, the per-case numbers, and both stacked
-    with a ``level`` column ("slope" or "case") as design.csv holds them."""
-    fits = clogging.fits_per_slope(metrics, cfg.confidence).reindex(columns=FIT_COLUMNS)
+@dataclass
+class DesignTables:
+    """The design part of a report: ``fits`` (one row per slope and model, the "slope" rows of
+    design.csv), ``models`` (the fitted :class:`~slitflow.metrics.clogging.SlopeFit` objects
+    behind those rows, which the design chart draws), ``cases`` (the per-case numbers) and
+    ``csv`` (both tables stacked with a ``level`` column, "slope" or "case")."""
+
+    fits: pd.DataFrame
+    models: list[clogging.SlopeFit]
+    cases: pd.DataFrame
+    csv: pd.DataFrame
+
+
+def design_table(metrics: pd.DataFrame, cfg: MetricsConfig) -> DesignTables:
+    """The per-slope fits and the per-case numbers of ``metrics``, fitted once for the table,
+    the report section and the design chart."""
+    models = clogging.slope_fits(metrics, cfg.confidence)
+    fits = clogging.fits_table(models).reindex(columns=FIT_COLUMNS)
     cases = case_table(metrics)
     both = pd.concat([fits.assign(level="slope"), cases.assign(level="case")],
                      ignore_index=True)
     both = both[["level"] + [c for c in both.columns if c != "level"]]
-    return fits, cases, both
+    return DesignTables(fits, models, cases, both)
 
 
 def _fmt(v, q=RATIO) -> str:

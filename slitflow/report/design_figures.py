@@ -12,6 +12,7 @@ import pandas as pd
 
 from slitflow.metrics import clogging
 from slitflow.metrics.core import wilson_interval
+from slitflow.report.design import DesignTables
 from slitflow.report.figures import _save, plt
 
 #: Hydrodynamic coefficients alpha of design guidelines and the literature, drawn as shaded
@@ -43,21 +44,21 @@ def _draw_fit(ax, fit, xs, colour, confidence, style, label, at_extra=0.0) -> No
     ax.fill_between(grid, lo, hi, color=colour, alpha=0.12 if style == "-" else 0.06)
 
 
-def fig_design_chart(metrics: pd.DataFrame, confidence: float, out: Path) -> list[Path]:
+def fig_design_chart(metrics: pd.DataFrame, models: list[clogging.SlopeFit], confidence: float,
+                     out: Path) -> list[Path]:
     """P(clog) vs S/D, one panel per slope: the cell proportions with their Wilson intervals
     and n; the per-slope logistic fit with its band and S_c/D at P = 0.5 with its profile
     interval (or, separated, the bracket shaded); and the fit with slope as a covariate,
-    evaluated at the panel's slope, dashed."""
+    evaluated at the panel's slope, dashed. ``models`` are the fits of the design table
+    (:func:`slitflow.metrics.clogging.slope_fits` of ``metrics``), drawn, not fitted again."""
     o = clogging.open_outcomes(metrics)
+    per_slope = {m.slope: m.fit for m in models if m.model == "per slope"}
+    pooled = {m.slope: m.fit for m in models if m.model == "slope covariate"}
     slopes = sorted(o["slope"].unique()) or [float("nan")]
     ncol = min(len(slopes), 3)
     nrow = -(-len(slopes) // ncol)
     fig, axes = plt.subplots(nrow, ncol, figsize=(3.6 * ncol, 3.0 * nrow), squeeze=False,
                              sharex=True, sharey=True)
-    pooled = None
-    if o["slope"].nunique() > 1:
-        pooled = {s: clogging.logistic_fit(o["S_over_D"], o["clogged"], o["slope"], at=s,
-                                           confidence=confidence) for s in slopes}
     xs_all = o["S_over_D"].to_numpy(float) if len(o) else np.array([1.0])
     for i, slope in enumerate(slopes):
         ax = axes[i // ncol][i % ncol]
@@ -73,7 +74,7 @@ def fig_design_chart(metrics: pd.DataFrame, confidence: float, out: Path) -> lis
         for x, pr, n in zip(xs, ci[:, 0], cells["count"], strict=True):
             ax.annotate(f"{int(n)}", (x, pr), textcoords="offset points", xytext=(3, 3),
                         fontsize=6, color=c)
-        fit = clogging.logistic_fit(g["S_over_D"], g["clogged"], confidence=confidence)
+        fit = per_slope.get(slope, clogging.LogisticFit())
         if fit.status == "fitted":
             _draw_fit(ax, fit, xs_all, c, confidence, "-", "fit per slope")
             sc = fit.critical.get(0.5)
@@ -85,7 +86,7 @@ def fig_design_chart(metrics: pd.DataFrame, confidence: float, out: Path) -> lis
                 ax.plot([sc.estimate], [0.5], "D", color="k", ms=4)
         elif fit.status in ("separated", "one outcome") and np.all(np.isfinite(fit.bracket)):
             ax.axvspan(*sorted(fit.bracket), color=c, alpha=0.15, label="bracket (separated)")
-        if pooled is not None and pooled[slope].status == "fitted":
+        if slope in pooled and pooled[slope].status == "fitted":
             _draw_fit(ax, pooled[slope], xs_all, "0.3", confidence, "--", "slope covariate")
         ax.set_title(f"θ = {slope:g}°", fontsize=9)
         ax.set_ylim(-0.05, 1.05)
@@ -183,13 +184,14 @@ def fig_survival(metrics: pd.DataFrame, out: Path) -> list[Path]:
     return _save(fig, out, "design_time_to_clog")
 
 
-def design_figures(metrics: pd.DataFrame, cases: pd.DataFrame, confidence: float,
+def design_figures(metrics: pd.DataFrame, design: DesignTables, confidence: float,
                    out: Path) -> dict[str, list[Path]]:
-    """Every design figure; {title: [png, svg]} in report order."""
+    """Every design figure of ``metrics`` and its :func:`~slitflow.report.design.design_table`;
+    {title: [png, svg]} in report order."""
     return {
         "Design chart: P(clog) vs S/D (Wilson intervals, logistic fits)":
-            fig_design_chart(metrics, confidence, out),
-        "Hydrodynamic coefficient α vs Froude number": fig_alpha_froude(cases, out),
-        "Energy through the slit vs S/D": fig_energy(cases, out),
+            fig_design_chart(metrics, design.models, confidence, out),
+        "Hydrodynamic coefficient α vs Froude number": fig_alpha_froude(design.cases, out),
+        "Energy through the slit vs S/D": fig_energy(design.cases, out),
         "Time to clog (Kaplan-Meier, censored at the end time)": fig_survival(metrics, out),
     }
