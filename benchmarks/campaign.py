@@ -11,7 +11,8 @@ QUEUE.toml lists the studies, each with the study file, the run folder and its a
 Every study is prepared once per lane (``runs/campaign/laneK/<name>``: identical decks, since
 ``prepare`` is deterministic), because a study folder admits one runner at a time. The queue is
 every case not yet archived with the current input hash, over all studies, ordered by
-:func:`slitflow.runner.cost.longest_first` with the wall times measured in the archives. Each
+:func:`slitflow.runner.cost.longest_first` with the wall times measured in the archives (a
+case's own, else those of its cell in any of the queue's archives). Each
 lane takes the next case and runs ``slitflow run <lane's folder> --case ID --archive A
 --update-archive``, so each case is archived (under the archive's lock) the moment it ends.
 Stop with Ctrl-C or SIGTERM: the running cases are interrupted and resume from their restart
@@ -92,15 +93,18 @@ def main() -> int:
     ap.add_argument("--dry-run", action="store_true")
     args = ap.parse_args()
     studies = tomllib.loads(args.queue.read_text())["study"]
+    archives = [args.archive_root / s["archive"] for s in studies]
+    # every archive's wall times price the cells of every study (replicates live in several)
+    measured_in = {a.name: measured_minutes(a) for a in archives}
     queue = []
-    for rank, s in enumerate(studies):
-        archive = args.archive_root / s["archive"]
+    for rank, (s, archive) in enumerate(zip(studies, archives, strict=True)):
         folders = [args.runs / f"lane{k}" / Path(s["archive"]).name for k in range(args.lanes)]
         listing = None
         for f in folders:
             listing = prepare(s, f)
         done = archived_cases(archive) if (archive / "archive.json").exists() else {}
-        measured = measured_minutes(archive)
+        measured = measured_in[archive.name].with_cells_of(
+            {n: m for n, m in measured_in.items() if n != archive.name})
         for c in with_work(listing["cases"], folders[0]):
             if done.get(c["id"]) == c.get("input_hash"):
                 continue

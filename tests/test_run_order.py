@@ -51,6 +51,28 @@ def test_measured_time_wins_then_neighbours_then_the_model():
     assert [c["id"] for c in order] == ["theta30_Sr6", "theta20_Sr10", "theta40_closed"]
 
 
+def test_a_cell_measured_in_another_archive_prices_its_replicates_scaled_by_work():
+    here = Measured({"theta40_Sr4": 5.0}, {"theta40_Sr4": (40.0, 4.0, False)})
+    there = Measured({"theta40_Sr6": 60.0, "theta40_Sr6_rep1": 75.0, "theta40_Sr5": 20.0},
+                     {"theta40_Sr6": (40.0, 6.0, False), "theta40_Sr6_rep1": (40.0, 6.0, False),
+                      "theta40_Sr5": (40.0, 5.0, False)},
+                     {"theta40_Sr6": 1.0, "theta40_Sr6_rep1": 1.0, "theta40_Sr5": 1.0})
+    graded = Measured({"theta40_Sr6": 300.0}, {"theta40_Sr6": (40.0, 6.0, False)},
+                      {"theta40_Sr6": 4.0})
+    alone = case_minutes(_case("theta40_Sr6_rep2", 40, 6), here)
+    m = here.with_cells_of({"reps": there, "graded": graded})
+    # the same cell elsewhere, not the S/r 5 neighbour and not the regime model; the graded
+    # run (4 times the work) costs 75 min for a Table-1 block, so the longest is still 75
+    assert alone == model_minutes(40, 6, False)
+    assert case_minutes(_case("theta40_Sr6_rep2", 40, 6), m) == pytest.approx(75.0)
+    # a graded case of that cell: the monodisperse times times its work
+    assert case_minutes(dict(_case("g", 40, 6), work=4.0), m) == pytest.approx(300.0)
+    # another archive's ids never stand for this archive's case of the same id
+    assert case_minutes(_case("theta40_Sr5", 40, 5), m) == pytest.approx(20.0)
+    assert "theta40_Sr5" not in m and "reps/theta40_Sr5" in m
+    assert case_minutes(_case("theta40_Sr4", 40, 4), m) == 5.0
+
+
 @pytest.mark.liggghts
 def test_dry_run_lists_the_cases_longest_first_and_runs_nothing(has_liggghts, tmp_path):
     study = prepared_study(tmp_path / "a", "smoke")

@@ -11,8 +11,12 @@ The cost of a case is, in this order of preference:
 1. the wall time measured for a case of the same id in an archive (``status_json`` of its
    case file; an earlier deck of the same case costs about the same, since the halt forms
    differ only in when a quiet run stops);
-2. the longer of the measured neighbours: same slope and outlet kind, S/r one step either
-   side (a new S/r in a measured family, or a replicate of a measured cell);
+2. the longest measured case of the same cell (slope, outlet kind and S/r: a replicate of a
+   measured case, in this archive or in another one the caller pools with
+   :meth:`Measured.with_cells_of`), else the longest of the measured neighbours, S/r one step
+   either side (a new S/r in a measured family); each scaled by the work of the case over the
+   work of the measured one (:func:`relative_work`), so a graded cell does not price a
+   monodisperse one;
 3. otherwise the regime model :func:`model_minutes`, built from the Table-1 campaign's measured
    times (``docs/performance.md``): a closed or narrow outlet jams within seconds of impact;
    outlets near the jamming transition (S/r 5-9) clog late or drain slowly to the end time
@@ -88,11 +92,28 @@ def model_minutes(slope: float | None, slit_over_r: float | None, closed: bool,
 
 
 class Measured(dict):
-    """{case id: wall time [min]}, with each case's (slope, S/r, closed) in ``where``."""
+    """{case id: wall time [min]}, with each case's (slope, S/r, closed) in ``where`` and its
+    :func:`relative_work` in ``work``."""
 
-    def __init__(self, minutes=(), where=None):
+    def __init__(self, minutes=(), where=None, work=None):
         super().__init__(minutes)
         self.where: dict[str, tuple] = dict(where or {})
+        self.work: dict[str, float] = dict(work or {})
+
+    def with_cells_of(self, others: Mapping[str, Measured]) -> Measured:
+        """These times plus the cases of other archives' ``{name: Measured}``, the latter under
+        ``name/id`` keys: they price cells (rule 2) but never match a case by its id."""
+        out = Measured(self, self.where, self.work)
+        for name, m in others.items():
+            for cid, minutes in m.items():
+                key = f"{name}/{cid}"
+                if key in out or cid not in m.where:
+                    continue
+                out[key] = minutes
+                out.where[key] = m.where[cid]
+                if cid in m.work:
+                    out.work[key] = m.work[cid]
+        return out
 
 
 def measured_minutes(archive: str | Path | None) -> Measured:
@@ -118,9 +139,11 @@ def measured_minutes(archive: str | Path | None) -> Measured:
         if a.get("state") == "done" and isinstance(wall, int | float) and wall > 0:
             out[cid] = float(wall) / 60.0
             try:
-                c = json.loads(a.get("case_json") or "{}").get("case", {})
+                cj = json.loads(a.get("case_json") or "{}")
+                c = cj.get("case", {})
                 out.where[cid] = (float(c["slope"]), float(c.get("slit_over_r") or 0.0),
                                   bool(c.get("closed")))
+                out.work[cid] = relative_work(cj)
             except (ValueError, TypeError, KeyError, AttributeError):
                 pass
     return out
@@ -139,13 +162,24 @@ def case_minutes(case: Mapping, measured: Mapping[str, float] | None = None) -> 
 
 
 def _neighbours(case: Mapping, measured: Mapping[str, float] | None) -> list[float]:
+    """Rule 2 of the module docstring: the work-scaled times of the measured cases of the
+    case's cell, else of its S/r neighbours one step either side."""
     where = getattr(measured, "where", None)
     if not where or case.get("slope") is None:
         return []
     sr, closed = float(case.get("slit_over_r") or 0.0), bool(case.get("closed"))
-    return [measured[cid] for cid, (slope, s, c) in where.items()
-            if abs(slope - float(case["slope"])) < 1e-9 and c == closed
-            and (closed or abs(s - sr) <= 1.0 + 1e-9)]
+    work = float(case.get("work") or 1.0)
+    done_work = getattr(measured, "work", {})
+    same, near = [], []
+    for cid, (slope, s, c) in where.items():
+        if abs(slope - float(case["slope"])) > 1e-9 or c != closed or cid not in measured:
+            continue
+        gap = 0.0 if closed else abs(s - sr)
+        if gap > 1.0 + 1e-9:
+            continue
+        minutes = measured[cid] * work / (done_work.get(cid) or 1.0)
+        (same if gap < 1e-6 else near).append(minutes)
+    return same or near
 
 
 def longest_first(cases: Iterable[Mapping], measured: Mapping[str, float] | None = None
