@@ -157,6 +157,10 @@ def test_user_errors_are_one_line_and_write_nothing(smoke_done, tmp_path):
                        "--out", str(tmp_path / "r2"))
     assert res.returncode == 2 and res.stderr.count("\n") == 1
     assert "--clog-min-retained" in res.stderr and not (tmp_path / "r2").exists()
+    res = slitflow_cli("report", str(arch), "--covariate-slopes", "40", "30",
+                       "--out", str(tmp_path / "r3"))
+    assert res.returncode == 2 and res.stderr.count("\n") == 1
+    assert "--covariate-slopes" in res.stderr and not (tmp_path / "r3").exists()
     res = slitflow_cli("run", str(smoke_done), "--archive", str(tmp_path / "nope"))
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and "archive" in res.stderr
 

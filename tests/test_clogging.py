@@ -111,3 +111,38 @@ def test_outcomes_and_cells_from_a_metrics_table():
     assert cells[(30.0, 2.0)]["survival"].tolist() == [0.5]
     fits = clogging.fits_per_slope(df)
     assert fits["model"].tolist() == ["per slope"] and fits["n"].iloc[0] == 4
+
+
+def _metrics(x, y, s):
+    n = len(x)
+    return pd.DataFrame({"case": [f"c{i}" for i in range(n)], "state": "done", "closed": False,
+                         "slope": s, "slit_over_r": 2 * np.asarray(x), "jammed": y,
+                         "t_end": 100.0, "t_clog": np.where(y, 10.0, np.nan)})
+
+
+def test_the_slope_covariate_fit_takes_only_the_chosen_slopes():
+    # 30 and 40 deg follow logit P = 9.5 - 3 S/D - 0.05 theta (S_c/D(0.5) = 8/3 and 7.5/3);
+    # at 10 deg every width jams, which a model linear in slope cannot follow
+    x, y, s = _synthetic(9.5, -3.0, 5, reps=30, slope_coef=-0.05, slopes=(30.0, 40.0))
+    x10 = np.repeat(np.linspace(1.5, 4.5, 7), 30)
+    m = _metrics(np.concatenate([x, x10]), np.concatenate([y, np.ones(len(x10), bool)]),
+                 np.concatenate([s, np.full(len(x10), 10.0)]))
+    every = clogging.fits_table(clogging.slope_fits(m))
+    chosen = clogging.fits_table(clogging.slope_fits(m, covariate_slopes=(30.0, 40.0)))
+    cov = chosen[chosen["model"] == "slope covariate"].set_index("slope")
+    assert list(cov.index) == [30.0, 40.0]
+    assert (cov["n"] == len(x)).all()
+    assert (cov["fit_slope_min"] == 30.0).all() and (cov["fit_slope_max"] == 40.0).all()
+    for slope, true in ((30.0, 8 / 3), (40.0, 7.5 / 3)):
+        r = cov.loc[slope]
+        assert r["Sc_over_D_50_low"] < true < r["Sc_over_D_50_high"], (slope, r)
+    all_cov = every[every["model"] == "slope covariate"].set_index("slope")
+    assert list(all_cov.index) == [10.0, 30.0, 40.0] and (all_cov["fit_slope_min"] == 10).all()
+    assert (all_cov["n"] == len(m)).all()
+    # the per-slope fits do not depend on the choice
+    per = every["model"] == "per slope"
+    pd.testing.assert_frame_equal(every[per].reset_index(drop=True),
+                                  chosen[chosen["model"] == "per slope"].reset_index(drop=True))
+    # a range holding one slope has no covariate model
+    one = clogging.slope_fits(m, covariate_slopes=(25.0, 35.0))
+    assert {f.model for f in one} == {"per slope"}

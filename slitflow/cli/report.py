@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 from pathlib import Path
 
 from slitflow.errors import SlitflowError
@@ -52,6 +53,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="arch height = highest halted interval (default: contiguous from bed)")
     p.add_argument("--no-clog-arch", action="store_true",
                    help="jammed does not require a standing arch at the end")
+    p.add_argument("--covariate-slopes", nargs=2, type=float, metavar=("LOW", "HIGH"),
+                   default=None,
+                   help="fit the clogging model with slope as a covariate over the cases with "
+                        "slopes in [LOW, HIGH] deg only (default: every slope)")
     p.add_argument("--pool", action="append", default=[], metavar="DIR",
                    help="another study or archive whose finished cases with other packing "
                         "seeds count as replicates of this study's (replicates.csv; repeat)")
@@ -78,6 +83,11 @@ def config_from_args(args) -> MetricsConfig:
         kw["arch_contiguous"] = False
     if getattr(args, "no_clog_arch", False):
         kw["clog_requires_arch"] = False
+    if getattr(args, "covariate_slopes", None) is not None:
+        low, high = args.covariate_slopes
+        if not (math.isfinite(low) and math.isfinite(high) and low < high):
+            raise SlitflowError("--covariate-slopes needs LOW < HIGH, slopes in degrees")
+        kw["covariate_slopes"] = (low, high)
     cfg = dataclasses.replace(MetricsConfig(), **kw)
     if cfg.n_intervals < 1:
         raise SlitflowError("--intervals must be at least 1")

@@ -237,37 +237,50 @@ def open_outcomes(metrics: pd.DataFrame) -> pd.DataFrame:
 @dataclass
 class SlopeFit:
     """One fitted model evaluated at one slope: ``model`` is "per slope" (the cases of that
-    slope alone) or "slope covariate" (every case, slope as a covariate, evaluated at it)."""
+    slope alone) or "slope covariate" (the cases of every slope in ``slopes``, the lowest and
+    highest taken, with slope as a covariate, evaluated at ``slope``)."""
 
     slope: float
     model: str
     fit: LogisticFit
+    slopes: tuple[float, float] = (math.nan, math.nan)
 
 
-def slope_fits(metrics: pd.DataFrame, confidence: float = 0.95) -> list[SlopeFit]:
-    """The per-slope fit of every slope, then, with more than one slope, the slope-covariate
-    fit evaluated at each: the fits the design table lists and the design chart draws."""
+def slope_fits(metrics: pd.DataFrame, confidence: float = 0.95,
+               covariate_slopes: tuple[float, float] | None = None) -> list[SlopeFit]:
+    """The per-slope fit of every slope, then, where more than one slope lies within
+    ``covariate_slopes`` (lowest, highest; None: all), the slope-covariate fit over those
+    slopes evaluated at each of them: the fits the design table lists and the design chart
+    draws."""
     o = open_outcomes(metrics)
     out = [SlopeFit(slope, "per slope",
-                    logistic_fit(g["S_over_D"], g["clogged"], confidence=confidence))
+                    logistic_fit(g["S_over_D"], g["clogged"], confidence=confidence),
+                    (slope, slope))
            for slope, g in o.groupby("slope", sort=True)]
+    if covariate_slopes is not None:
+        lo, hi = sorted(map(float, covariate_slopes))
+        o = o[o["slope"].between(lo - 1e-9, hi + 1e-9)]
     if o["slope"].nunique() > 1:
+        span = (float(o["slope"].min()), float(o["slope"].max()))
         out += [SlopeFit(slope, "slope covariate",
                          logistic_fit(o["S_over_D"], o["clogged"], o["slope"], at=slope,
-                                      confidence=confidence))
+                                      confidence=confidence), span)
                 for slope in sorted(o["slope"].unique())]
     return out
 
 
 def fits_table(fits: list[SlopeFit]) -> pd.DataFrame:
-    """One row per :class:`SlopeFit`: slope, model and the fit's :meth:`LogisticFit.summary`."""
-    return pd.DataFrame([{"slope": f.slope, "model": f.model, **f.fit.summary()} for f in fits])
+    """One row per :class:`SlopeFit`: slope, model, the slopes of its cases (``fit_slope_min``,
+    ``fit_slope_max``) and the fit's :meth:`LogisticFit.summary`."""
+    return pd.DataFrame([{"slope": f.slope, "model": f.model, "fit_slope_min": f.slopes[0],
+                          "fit_slope_max": f.slopes[1], **f.fit.summary()} for f in fits])
 
 
-def fits_per_slope(metrics: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame:
+def fits_per_slope(metrics: pd.DataFrame, confidence: float = 0.95,
+                   covariate_slopes: tuple[float, float] | None = None) -> pd.DataFrame:
     """One row per slope for the per-slope fit (``model = "per slope"``) and one per slope for
     the pooled fit with slope as a covariate (``model = "slope covariate"``)."""
-    return fits_table(slope_fits(metrics, confidence))
+    return fits_table(slope_fits(metrics, confidence, covariate_slopes))
 
 
 def clog_survival(t_end, t_clog, clogged) -> pd.DataFrame:

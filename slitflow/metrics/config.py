@@ -47,6 +47,10 @@ class MetricsConfig:
     #: (0: any standing jam counts). A design reading: a slit that jams after most of the mass
     #: has passed has not retained the flow.
     clog_min_retained: float = 0.0
+    #: Slopes [deg], (lowest, highest), whose cases the logistic fit with slope as a covariate
+    #: takes and is evaluated at (None: every slope). That model is linear in slope, and the
+    #: flow regime is not: frictional at 10-20 deg, inertial at 30-40 deg (paper Sec. 4).
+    covariate_slopes: tuple[float, float] | None = None
     #: Approach gauge section, upstream of the barrier's face, in grain diameters (by default
     #: the section the deck writes into the series: :mod:`slitflow.study.derive`).
     gauge_upstream_D: float = APPROACH_GAUGE_UPSTREAM_D

@@ -33,7 +33,8 @@ CASE_COLUMNS = ["source", "case", "seed", "slope", "slit_over_r", "S_over_D", "c
 
 
 #: Per-slope columns of design.csv (level "slope"), present whether or not a fit succeeded.
-FIT_COLUMNS = ["slope", "model", "n", "n_clogged", "status",
+FIT_COLUMNS = ["slope", "model", "fit_slope_min", "fit_slope_max", "n", "n_clogged",
+               "status",
                *(f"Sc_over_D_{t}{e}" for t in ("50", "90") for e in ("", "_low", "_high")),
                "bracket_low", "bracket_high", "deviance", "null_deviance", "aic", "mcfadden_r2",
                "b_const", "b_S_over_D", "b_covariate"]
@@ -62,7 +63,7 @@ class DesignTables:
 def design_table(metrics: pd.DataFrame, cfg: MetricsConfig) -> DesignTables:
     """The per-slope fits and the per-case numbers of ``metrics``, fitted once for the table,
     the report section and the design chart."""
-    models = clogging.slope_fits(metrics, cfg.confidence)
+    models = clogging.slope_fits(metrics, cfg.confidence, cfg.covariate_slopes)
     fits = clogging.fits_table(models).reindex(columns=FIT_COLUMNS)
     cases = case_table(metrics)
     both = pd.concat([fits.assign(level="slope"), cases.assign(level="case")],
@@ -93,6 +94,14 @@ def _bracket(low, high) -> str:
     return f"{_fmt(lo)}–{_fmt(hi)}"
 
 
+def _model(r) -> str:
+    """The model's name; for the slope-covariate fit, with the slopes whose cases it takes."""
+    lo, hi = r.get("fit_slope_min"), r.get("fit_slope_max")
+    if r["model"] != "slope covariate" or pd.isna(lo) or pd.isna(hi):
+        return str(r["model"])
+    return f"slope covariate ({format_value(lo, ANGLE)}–{format_value(hi, ANGLE)}°)"
+
+
 def _range(s: pd.Series) -> str:
     s = pd.to_numeric(s, errors="coerce").dropna()
     return MISSING if s.empty else f"{_fmt(s.min())}–{_fmt(s.max())}"
@@ -117,7 +126,7 @@ def markdown_section(fits: pd.DataFrame, cases: pd.DataFrame, cfg: MetricsConfig
                                  strict=True):
             br = (_bracket(r.get("bracket_low"), r.get("bracket_high"))
                   if r.get("status") in ("separated", "one outcome") else MISSING)
-            rows.append([slope, str(r["model"]), _fmt(r["n"], COUNT),
+            rows.append([slope, _model(r), _fmt(r["n"], COUNT),
                          _fmt(r["n_clogged"], COUNT), str(r["status"]), _critical(r, "50"),
                          _critical(r, "90"), br, _fmt(r.get("deviance"), STATISTIC),
                          _fmt(r.get("aic"), STATISTIC), _fmt(r.get("mcfadden_r2"))])

@@ -53,7 +53,7 @@ def fig_design_chart(metrics: pd.DataFrame, models: list[clogging.SlopeFit], con
     (:func:`slitflow.metrics.clogging.slope_fits` of ``metrics``), drawn, not fitted again."""
     o = clogging.open_outcomes(metrics)
     per_slope = {m.slope: m.fit for m in models if m.model == "per slope"}
-    pooled = {m.slope: m.fit for m in models if m.model == "slope covariate"}
+    pooled = {m.slope: m for m in models if m.model == "slope covariate"}
     slopes = sorted(o["slope"].unique()) or [float("nan")]
     ncol = min(len(slopes), 3)
     nrow = -(-len(slopes) // ncol)
@@ -86,8 +86,10 @@ def fig_design_chart(metrics: pd.DataFrame, models: list[clogging.SlopeFit], con
                 ax.plot([sc.estimate], [0.5], "D", color="k", ms=4)
         elif fit.status in ("separated", "one outcome") and np.all(np.isfinite(fit.bracket)):
             ax.axvspan(*sorted(fit.bracket), color=c, alpha=0.15, label="bracket (separated)")
-        if slope in pooled and pooled[slope].status == "fitted":
-            _draw_fit(ax, pooled[slope], xs_all, "0.3", confidence, "--", "slope covariate")
+        if slope in pooled and pooled[slope].fit.status == "fitted":
+            lo, hi = pooled[slope].slopes
+            _draw_fit(ax, pooled[slope].fit, xs_all, "0.3", confidence, "--",
+                      f"slope covariate ({lo:g}–{hi:g}°)")
         ax.set_title(f"θ = {slope:g}°", fontsize=9)
         ax.set_ylim(-0.05, 1.05)
         ax.grid(alpha=0.3)
