@@ -22,6 +22,7 @@ linear law, which is why one solve per timestep and contact kind suffices.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -76,11 +77,14 @@ def mean_discrete_restitution(w0_dt: float, zeta: float) -> float:
     return float(np.mean(discrete_restitution(w0_dt, zeta)))
 
 
+@functools.lru_cache(maxsize=4096)
 def corrected_damping_ratio(restitution: float, w0_dt: float, tol: float = 1e-10) -> float:
     """Damping ratio whose phase-averaged discrete restitution at ``w0_dt`` is ``restitution``.
 
     Bisection on zeta in [0, 1): the discrete restitution falls monotonically with zeta over
-    that range for the timesteps slitflow accepts (dt <= t_c / 10).
+    that range for the timesteps slitflow accepts (dt <= t_c / 10). Each bisection integrates
+    dozens of contacts, and every case of a study asks for the same few pairs, so the results
+    are kept (a pure function of its arguments).
     """
     if not 0.0 < restitution <= 1.0:
         raise ValueError(f"restitution must be in (0, 1], got {restitution}")

@@ -9,6 +9,7 @@ relative path of safe characters. Nothing else is autoescaped or passed through.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import re
@@ -106,7 +107,16 @@ def trusted(text: str) -> _Checked:
     return _Checked(text)
 
 
+@functools.lru_cache(maxsize=32)
+def _shared_environment(root: Path, extra: tuple[Path, ...]) -> jinja2.Environment:
+    """One :func:`environment` per template search path for :func:`render`: Jinja keeps the
+    templates it compiled per environment (and recompiles one whose file changed), and
+    compiling is most of the cost of rendering a study's decks anew for every case."""
+    return environment(root, extra)
+
+
 def render(template: str, context: dict[str, Any], root: Path | None = None,
            extra: tuple[Path, ...] = ()) -> str:
     """Render ``template`` (a path inside the templates folder) with ``context``."""
-    return environment(root, extra).get_template(template).render(**context)
+    env = _shared_environment(Path(root or templates_dir()), tuple(map(Path, extra)))
+    return env.get_template(template).render(**context)

@@ -15,6 +15,8 @@ segregation beyond a layer.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -29,7 +31,12 @@ _BATCH = 128  # grains tried at once
 def _layer(rng: np.random.Generator, lo: np.ndarray, hi: np.ndarray,
            d: np.ndarray) -> np.ndarray:
     """Random sequential addition of disks of diameters ``d`` (in this order) in the box
-    lo..hi; returns the centres (nan where a disk found no room)."""
+    lo..hi; returns the centres (nan where a disk found no room).
+
+    Candidates are drawn ``_BATCH`` at a time. A candidate is rejected when it overlaps a disk
+    placed before its batch, or an earlier candidate of its batch that was kept: the
+    addition is sequential in the order of ``d``, tested a batch at a time with arrays.
+    """
     r = 0.5 * d
     out = np.full((len(d), 2), np.nan)
     placed = np.zeros((0, 2))
@@ -42,22 +49,15 @@ def _layer(rng: np.random.Generator, lo: np.ndarray, hi: np.ndarray,
         cand = rng.uniform(lo + ri, np.maximum(hi - ri, lo + ri))
         ok = np.ones(len(idx), dtype=bool)
         if len(placed):
-            tree = cKDTree(placed)
-            near = tree.query_ball_point(cand, r[idx] + placed_r.max())
-            for a, nb in enumerate(near):
-                if nb:
-                    nb = np.asarray(nb)
-                    d2 = ((placed[nb] - cand[a]) ** 2).sum(axis=1)
-                    ok[a] = bool(np.all(d2 >= (r[idx[a]] + placed_r[nb]) ** 2))
-        keep = []
-        for a in np.flatnonzero(ok):
-            if keep:
-                k = np.asarray(keep)
-                d2 = ((cand[k] - cand[a]) ** 2).sum(axis=1)
-                if np.any(d2 < (r[idx[k]] + r[idx[a]]) ** 2):
-                    continue
-            keep.append(a)
-        keep_arr = np.asarray(keep, dtype=int)
+            near = cKDTree(placed).query_ball_point(cand, r[idx] + placed_r.max())
+            counts = np.fromiter(map(len, near), dtype=int, count=len(near))
+            if counts.sum():
+                a = np.repeat(np.arange(len(idx)), counts)
+                nb = np.fromiter(itertools.chain.from_iterable(near), dtype=int,
+                                 count=int(counts.sum()))
+                d2 = ((placed[nb] - cand[a]) ** 2).sum(axis=1)
+                ok[a[d2 < (r[idx[a]] + placed_r[nb]) ** 2]] = False
+        keep_arr = _sequential_keep(cand, r[idx], np.flatnonzero(ok))
         out[idx[keep_arr]] = cand[keep_arr]
         placed = np.vstack([placed, cand[keep_arr]])
         placed_r = np.concatenate([placed_r, r[idx[keep_arr]]])
@@ -66,6 +66,19 @@ def _layer(rng: np.random.Generator, lo: np.ndarray, hi: np.ndarray,
         retry = idx[failed][tries[idx[failed]] < _TRIES]
         pending = np.concatenate([retry, pending[_BATCH:]])
     return out
+
+
+def _sequential_keep(cand: np.ndarray, r: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """The candidates ``ok`` (ascending indices into ``cand``) that random sequential addition
+    keeps: each unless it overlaps an earlier kept one. One not overlapping any earlier
+    candidate is kept outright; the others are decided in order."""
+    c, rr = cand[ok], r[ok]
+    d2 = ((c[:, None, :] - c[None, :, :]) ** 2).sum(axis=2)
+    earlier = np.tril(d2 < (rr[:, None] + rr[None, :]) ** 2, -1)
+    kept = ~earlier.any(axis=1)
+    for j in np.flatnonzero(~kept):
+        kept[j] = not (earlier[j] & kept).any()
+    return ok[kept]
 
 
 def poured_graded(study: dict, seed: int, diameters: np.ndarray) -> tuple[np.ndarray,
