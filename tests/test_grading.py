@@ -111,6 +111,19 @@ def test_graded_pour_has_no_overlap_and_stays_in_the_footprint():
     assert np.all(pos[:, 2] - r >= 0.0)
 
 
+def test_a_batch_keeps_a_candidate_whose_only_overlap_was_rejected():
+    from slitflow.prepare.pour import _sequential_keep
+
+    # disks of radius 0.5 in a row 0.8 apart: 0 overlaps 1, 1 overlaps 2, 0 and 2 are clear;
+    # sequential addition keeps 0, rejects 1, and so keeps 2; 3 overlaps the kept 2
+    cand = np.array([[0.0, 0.0], [0.8, 0.0], [1.6, 0.0], [2.4, 0.0], [9.0, 9.0]])
+    r = np.full(5, 0.5)
+    assert _sequential_keep(cand, r, np.arange(5)).tolist() == [0, 2, 4]
+    # a candidate not offered (it overlapped a placed disk) blocks nothing
+    assert _sequential_keep(cand, r, np.array([1, 2, 3, 4])).tolist() == [1, 3, 4]
+    assert _sequential_keep(cand, r, np.array([], dtype=int)).tolist() == []
+
+
 def test_case_files_of_a_graded_case():
     case = expand(_study(LOGNORMAL))[1]
     cf = build_case(case)
