@@ -35,7 +35,7 @@ def smoke_done(has_liggghts, tmp_path_factory) -> Path:
 
 def test_report_of_archive_equals_report_of_run_folder(smoke_done, tmp_path):
     study = shutil.copytree(smoke_done, tmp_path / "smoke")
-    res = slitflow_cli("report", str(study), "--no-vtk")
+    res = slitflow_cli("report", str(study), "--no-vtk")   # pictures too: never archived
     assert res.returncode == 0, res.stderr
     arch = tmp_path / "arch"
     res = slitflow_cli("archive", str(study), "--out", str(arch))
@@ -53,7 +53,7 @@ def test_report_of_archive_equals_report_of_run_folder(smoke_done, tmp_path):
         assert f["final/x"].shape[0] > 0 and "omegaz" in f["final"]
 
     out = tmp_path / "from_archive"
-    res = slitflow_cli("report", str(arch), "--out", str(out))
+    res = slitflow_cli("report", "--no-pictures", str(arch), "--out", str(out))
     assert res.returncode == 0, res.stderr
     assert "no case.h5 or ParaView files" in res.stdout
     a, b = pd.read_csv(study / "metrics.csv"), pd.read_csv(out / "metrics.csv")
@@ -71,7 +71,7 @@ def test_report_of_archive_equals_report_of_run_folder(smoke_done, tmp_path):
     exact = tmp_path / "exact"
     assert slitflow_cli("archive", str(study), "--out", str(exact), "--precision",
                         "double").returncode == 0
-    assert slitflow_cli("report", str(exact), "--no-figures").returncode == 0
+    assert slitflow_cli("report", "--no-pictures", str(exact), "--no-figures").returncode == 0
     pd.testing.assert_frame_equal(a, pd.read_csv(exact / "metrics.csv"), rtol=1e-13)
     before = {p: p.stat().st_mtime_ns for p in (arch / "cases").iterdir()}
     res = slitflow_cli("archive", str(study), "--out", str(arch))
@@ -99,7 +99,7 @@ def test_run_with_archive_runs_only_the_missing_case(has_liggghts, tmp_path):
     idx = json.loads((arch / "archive.json").read_text())
     assert {c: e["state"] for c, e in idx["cases"].items()} == {
         "theta40_closed": "done", "theta40_Sr4": "done"}
-    assert slitflow_cli("report", str(arch), "--no-figures").returncode == 0
+    assert slitflow_cli("report", "--no-pictures", str(arch), "--no-figures").returncode == 0
     df = pd.read_csv(arch / "metrics.csv").set_index("case")
     assert (df["state"] == "done").all()
     assert df.loc["theta40_Sr4", "F_over_F0"] == pytest.approx(
@@ -116,7 +116,7 @@ def test_broken_cases_are_flagged_and_the_others_reported(smoke_done, tmp_path):
     assert slitflow_cli("archive", str(study), "--out", str(arch)).returncode == 0
 
     (closed / "case.json").write_text("{truncated")
-    res = slitflow_cli("report", str(study), "--no-vtk", "--no-figures")
+    res = slitflow_cli("report", "--no-pictures", str(study), "--no-vtk", "--no-figures")
     assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
     assert "skipped theta40_closed: invalid (case.json unreadable" in res.stdout
     df = pd.read_csv(study / "metrics.csv").set_index("case")
@@ -125,14 +125,14 @@ def test_broken_cases_are_flagged_and_the_others_reported(smoke_done, tmp_path):
     assert df.loc["theta40_Sr4", "F_max_N"] > 0
 
     (open_ / "post" / "series.txt").write_text("")
-    res = slitflow_cli("report", str(study), "--no-vtk", "--no-figures")
+    res = slitflow_cli("report", "--no-pictures", str(study), "--no-vtk", "--no-figures")
     assert res.returncode == 0, res.stderr
     assert "flagged theta40_Sr4: " in res.stdout and "series unreadable" in res.stdout
 
     # in the archive: one case file cut short, the other one still reported
     f = arch / "cases" / "theta40_closed.h5"
     f.write_bytes(f.read_bytes()[:5000])
-    res = slitflow_cli("report", str(arch), "--no-figures")
+    res = slitflow_cli("report", "--no-pictures", str(arch), "--no-figures")
     assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
     df = pd.read_csv(arch / "metrics.csv").set_index("case")
     assert df.loc["theta40_closed", "state"] == "invalid"
@@ -151,13 +151,13 @@ def test_user_errors_are_one_line_and_write_nothing(smoke_done, tmp_path):
 
     arch = tmp_path / "arch"
     assert slitflow_cli("archive", str(smoke_done), "--out", str(arch)).returncode == 0
-    res = slitflow_cli("report", str(arch), "--intervals", "5", "--out", str(tmp_path / "r"))
+    res = slitflow_cli("report", "--no-pictures", str(arch), "--intervals", "5", "--out", str(tmp_path / "r"))
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and "--intervals" in res.stderr
-    res = slitflow_cli("report", str(arch), "--clog-min-retained", "1.5",
+    res = slitflow_cli("report", "--no-pictures", str(arch), "--clog-min-retained", "1.5",
                        "--out", str(tmp_path / "r2"))
     assert res.returncode == 2 and res.stderr.count("\n") == 1
     assert "--clog-min-retained" in res.stderr and not (tmp_path / "r2").exists()
-    res = slitflow_cli("report", str(arch), "--covariate-slopes", "40", "30",
+    res = slitflow_cli("report", "--no-pictures", str(arch), "--covariate-slopes", "40", "30",
                        "--out", str(tmp_path / "r3"))
     assert res.returncode == 2 and res.stderr.count("\n") == 1
     assert "--covariate-slopes" in res.stderr and not (tmp_path / "r3").exists()

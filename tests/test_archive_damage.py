@@ -210,7 +210,7 @@ def test_damaged_archive(made, tmp_path, damage):
     DAMAGES[damage](arch, outside)
     before, before_plan = _files(tmp_path, arch), _files(plan)
     commands = {
-        "report": ("report", str(arch), "--no-figures"),
+        "report": ("report", "--no-pictures", str(arch), "--no-figures"),
         "status": ("status", str(arch)),
         "run": ("run", str(plan), "--archive", str(arch), "--dry-run"),
     }
@@ -254,7 +254,7 @@ def test_undamaged_archive_passes_the_same_checks(made, tmp_path):
     """The checks above can fail: the good archive reports the case done and skips it."""
     good, plan = made
     arch = shutil.copytree(good, tmp_path / "arch")
-    rc, out, _ = _cli("report", str(arch), "--no-figures")
+    rc, out, _ = _cli("report", "--no-pictures", str(arch), "--no-figures")
     assert rc == 0
     assert pd.read_csv(arch / "metrics.csv").set_index("case").loc[CASE, "state"] == "done"
     rc, out, _ = _cli("run", str(plan), "--archive", str(arch), "--dry-run")

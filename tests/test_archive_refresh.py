@@ -100,7 +100,7 @@ def test_refresh_renews_legacy_hashes_once_and_leaves_stale_cases(archived, tmp_
     assert "would run theta40_closed" in res.stdout
     assert "would run theta40_Sr4" not in res.stdout
     # the report reads the refreshed case as before
-    res = slitflow_cli("report", str(arch), "--no-figures")
+    res = slitflow_cli("report", "--no-pictures", str(arch), "--no-figures")
     assert res.returncode == 0, res.stderr
     assert "skipped theta40_Sr4" not in res.stdout
 
@@ -148,5 +148,5 @@ def test_status_names_stale_cases_with_the_deck_lines_that_differ(archived, tmp_
     assert "in.slitflow: deck text not archived; only the hash differs" in res.stdout
     assert "in.resume: deck text not archived" in res.stdout
     assert res.stdout.count("-variable halt_ke") == 2
-    res = slitflow_cli("report", str(arch), "--no-figures")
+    res = slitflow_cli("report", "--no-pictures", str(arch), "--no-figures")
     assert res.returncode == 0 and "skipped" not in res.stdout, res.stdout + res.stderr

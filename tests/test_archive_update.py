@@ -45,7 +45,7 @@ def test_each_finished_case_is_archived_by_the_run(updated, tmp_path):
     # the archive's own table describes what it now holds (no report has been run)
     table = pd.read_csv(arch / "metrics.csv")
     assert sorted(table["case"]) == sorted(ids) and (table["state"] == "done").all()
-    res = slitflow_cli("report", str(arch), "--out", str(tmp_path / "rep"), "--no-figures")
+    res = slitflow_cli("report", "--no-pictures", str(arch), "--out", str(tmp_path / "rep"), "--no-figures")
     assert res.returncode == 0, res.stderr
     df = pd.read_csv(tmp_path / "rep" / "metrics.csv")
     assert (df["state"] == "done").all() and df["F_max_N"].notna().all()

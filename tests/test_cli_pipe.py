@@ -25,7 +25,7 @@ def _with_closed_stdout(*args: str) -> tuple[int, str]:
 @pytest.mark.liggghts
 def test_report_to_a_closed_pipe_writes_its_files(smoke_ran, tmp_path):
     study = private_copy(smoke_ran, tmp_path)
-    rc, err = _with_closed_stdout("report", str(study), "--no-vtk", "--no-h5", "--no-figures")
+    rc, err = _with_closed_stdout("report", "--no-pictures", str(study), "--no-vtk", "--no-h5", "--no-figures")
     assert rc == 0, err
     assert "Traceback" not in err and "BrokenPipe" not in err, err
     df = pd.read_csv(study / "metrics.csv")

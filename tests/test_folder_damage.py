@@ -109,7 +109,10 @@ def test_damaged_file(finished, tmp_path, target, how):
         else:
             assert " done " in row, row
 
-    rc, out = _cli("report", str(study), "--no-figures", "--no-vtk")
+    # the 3-D pictures read the dumps only (test_render_report covers them); drawing them for
+    # every other damage would be most of this module's time
+    quick = [] if rel.endswith(".dump") else ["--no-pictures"]
+    rc, out = _cli("report", str(study), "--no-figures", "--no-vtk", *quick)
     assert "Traceback" not in out, out
     if rel == "study.json":
         assert rc == 2 and out.count("\n") == 1, out

@@ -40,7 +40,7 @@ def two_slit_ran(tmp_path_factory, has_liggghts):
 @pytest.mark.liggghts
 def test_two_slits_beside_the_one_slit_of_the_same_open_width(two_slit_ran, smoke_ran, tmp_path):
     base = private_copy(smoke_ran, tmp_path)
-    res = slitflow_cli("report", str(two_slit_ran), "--no-vtk", "--no-h5", "--baseline",
+    res = slitflow_cli("report", "--no-pictures", str(two_slit_ran), "--no-vtk", "--no-h5", "--baseline",
                        str(base))
     assert res.returncode == 0, res.stderr
     assert "1 case(s) paired" in res.stdout
@@ -72,7 +72,7 @@ def test_two_slits_beside_the_one_slit_of_the_same_open_width(two_slit_ran, smok
     assert (two_slit_ran / "figures" / "baseline_comparison.png").stat().st_size > 0
 
     # without the baseline the two-slit study has no F0 and no comparison table
-    res = slitflow_cli("report", str(two_slit_ran), "--no-vtk", "--no-h5", "--no-figures",
+    res = slitflow_cli("report", "--no-pictures", str(two_slit_ran), "--no-vtk", "--no-h5", "--no-figures",
                        "--out", str(tmp_path / "alone"))
     assert res.returncode == 0, res.stderr
     alone = pd.read_csv(tmp_path / "alone" / "metrics.csv")

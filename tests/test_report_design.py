@@ -35,7 +35,7 @@ def _not_blank(png: Path) -> None:
 
 def test_report_of_an_archive_writes_design_csv_and_figures(small_archive, tmp_path):
     out = tmp_path / "rep"
-    res = slitflow_cli("report", str(small_archive), "--out", str(out))
+    res = slitflow_cli("report", "--no-pictures", str(small_archive), "--out", str(out))
     assert res.returncode == 0, res.stderr
     d = pd.read_csv(out / "design.csv")
     assert set(d["level"]) == {"slope", "case"}

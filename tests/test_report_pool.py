@@ -20,12 +20,12 @@ def test_pooled_seeds_count_as_replicates_and_a_seed_already_held_does_not(
     res = slitflow_cli("run", str(reps), "--quiet")
     assert res.returncode == 0, res.stderr + res.stdout
 
-    alone = slitflow_cli("report", str(base), "--no-figures", "--no-vtk", "--no-h5")
+    alone = slitflow_cli("report", "--no-pictures", str(base), "--no-figures", "--no-vtk", "--no-h5")
     assert alone.returncode == 0, alone.stderr
     n_alone = pd.read_csv(base / "replicates.csv")["n"]
 
     # the base study pooled with the replicates, and with itself (its own seed must not count)
-    res = slitflow_cli("report", str(base), "--no-figures", "--no-vtk", "--no-h5",
+    res = slitflow_cli("report", "--no-pictures", str(base), "--no-figures", "--no-vtk", "--no-h5",
                        "--pool", str(reps), "--pool", str(base))
     assert res.returncode == 0, res.stderr
     pooled = pd.read_csv(base / "replicates.csv")

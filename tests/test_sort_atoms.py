@@ -27,7 +27,7 @@ def test_sorted_smoke_case_runs_and_keeps_its_books(tmp_path, has_liggghts):
     for case in ("theta40_Sr4", "theta40_closed"):
         st = json.loads((study / case / "status.json").read_text())
         assert st["state"] == "done", st
-    res = slitflow_cli("report", str(study), "--no-figures", "--no-vtk", "--no-h5")
+    res = slitflow_cli("report", "--no-pictures", str(study), "--no-figures", "--no-vtk", "--no-h5")
     assert res.returncode == 0, res.stderr
     metrics = pd.read_csv(study / "metrics.csv")
     assert len(metrics) == 2

@@ -138,7 +138,7 @@ def test_two_axis_sweep_renders_runs_and_reports(tmp_path, has_liggghts):
     res = slitflow_cli("run", str(study), "--jobs", "1", "--quiet", timeout=300)
     assert res.returncode == 0, res.stderr
 
-    res = slitflow_cli("report", str(study), "--no-vtk", "--no-h5", timeout=300)
+    res = slitflow_cli("report", "--no-pictures", str(study), "--no-vtk", "--no-h5", timeout=300)
     assert res.returncode == 0, res.stderr
     df = pd.read_csv(study / "metrics.csv")
     cols = list(df.columns)
@@ -167,7 +167,7 @@ def test_two_axis_sweep_renders_runs_and_reports(tmp_path, has_liggghts):
     # the archive keeps the axes: its report has the same columns and figures
     res = slitflow_cli("archive", str(study), "--out", str(tmp_path / "arch"), timeout=300)
     assert res.returncode == 0, res.stderr
-    res = slitflow_cli("report", str(tmp_path / "arch"), "--out", str(tmp_path / "rep"),
+    res = slitflow_cli("report", "--no-pictures", str(tmp_path / "arch"), "--out", str(tmp_path / "rep"),
                        timeout=300)
     assert res.returncode == 0, res.stderr
     again = pd.read_csv(tmp_path / "rep" / "metrics.csv")
