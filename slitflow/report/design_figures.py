@@ -79,11 +79,14 @@ def fig_design_chart(metrics: pd.DataFrame, models: list[clogging.SlopeFit], con
             _draw_fit(ax, fit, xs_all, c, confidence, "-", "fit per slope")
             sc = fit.critical.get(0.5)
             if sc is not None and np.isfinite(sc.estimate):
-                lo, hi = (np.clip(v, xs_all.min() - 0.5, xs_all.max() + 0.5)
-                          for v in (sc.low, sc.high))
+                left, right = xs_all.min() - 0.5, xs_all.max() + 0.5
+                lo, hi = (np.clip(v, left, right) for v in (sc.low, sc.high))
                 ax.plot([lo, hi], [0.5, 0.5], "-", color="k", lw=2.5, alpha=0.6,
                         label="S_c/D (P=0.5), profile CI")
-                ax.plot([sc.estimate], [0.5], "D", color="k", ms=4)
+                # an estimate beyond the tested widths: a triangle at the edge, pointing out
+                at = float(np.clip(sc.estimate, left, right))
+                mark = "D" if at == sc.estimate else (">" if sc.estimate > right else "<")
+                ax.plot([at], [0.5], mark, color="k", ms=4 if mark == "D" else 6)
         elif fit.status in ("separated", "one outcome") and np.all(np.isfinite(fit.bracket)):
             ax.axvspan(*sorted(fit.bracket), color=c, alpha=0.15, label="bracket (separated)")
         if slope in pooled and pooled[slope].fit.status == "fitted":
