@@ -32,7 +32,7 @@ from slitflow.metrics.study import (
     replicate_keys,
     replicate_summary,
 )
-from slitflow.report.design import design_table
+from slitflow.report.design import DesignTables, design_table
 from slitflow.report.tables import BOOL, GIVEN, format_value, markdown_table
 
 #: Columns shown in report.md (all of them are in metrics.csv), in the units and precision of
@@ -53,8 +53,7 @@ class ReportResult:
     out: Path | None = None
     archive: bool = False
     comparison: pd.DataFrame | None = None
-    design_fits: pd.DataFrame | None = None
-    design_cases: pd.DataFrame | None = None
+    design: DesignTables | None = None  # design.csv, its fits and cases (report.design)
     classes: pd.DataFrame | None = None  # per size class (classes.csv), graded studies only
     pictures: object = None  # slitflow.render.study.StudyPictures, when drawn
 
@@ -135,9 +134,9 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
             "arch_height_over_Hbar", "arch_height_over_Hbar_baseline", "F_over_F0",
             "F_over_F0_baseline", "F_max_ratio"])
         out.append("")
-    if rep.design_fits is not None:
+    if rep.design is not None:
         from slitflow.report.design import markdown_section
-        out += markdown_section(rep.design_fits, rep.design_cases, cfg)
+        out += markdown_section(rep.design.fits, rep.design.cases, cfg)
     out += ["## Skipped and flagged cases", ""]
     if skipped.empty and not flagged:
         out.append("None.")
@@ -310,9 +309,7 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
     design = design_table(everything, cfg)
     per_class = class_table(results)
     rep = ReportResult(root, df, summary, results, notes=notes, out=dest, archive=archive,
-                       comparison=comparison, design_fits=design.fits,
-                       design_cases=design.cases,
-                       classes=per_class)
+                       comparison=comparison, design=design, classes=per_class)
     atomic_write_text(dest / "metrics.csv", df.to_csv(index=False))
     if comparison is not None:
         atomic_write_text(dest / "comparison.csv", comparison.to_csv(index=False))
