@@ -1,4 +1,5 @@
-"""Contact-law arithmetic shared by deck rendering, the reference kernel and the tests.
+"""Contact-law arithmetic shared by deck rendering, the reference kernel and the tests, and the
+one gravity constant (:data:`GRAVITY`).
 
 Everything here is SI. The formulas are the ones LIGGGHTS 3.8 uses, so that a value derived
 here and written into a deck reproduces the intended restitution and contact time:
@@ -26,6 +27,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+
+#: Standard gravity [m/s2]: the magnitude of every deck's ``fix gravity`` and the g of every
+#: formula in the metrics, the verification set-ups and the pictures' speed scale.
+GRAVITY = 9.81
 
 
 def sphere_mass(diameter: float, density: float) -> float:

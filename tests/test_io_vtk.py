@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import slitflow.io.pv_probe
+import slitflow.render.paraview.probe
 from slitflow.io import read_frames
 from slitflow.io.vtk import write_case_pvd
 from tests import io_fixtures
@@ -60,7 +60,7 @@ def test_pvd_opens_in_paraview(pvd_case):
     if exe is None:
         print("SKIP reason: pvpython not found (apt-get install python3-paraview)")
         pytest.skip("pvpython not found (apt-get install --no-install-recommends python3-paraview)")
-    proc = subprocess.run([exe, slitflow.io.pv_probe.__file__, str(pvd_case / "paraview/case.pvd")],
+    proc = subprocess.run([exe, slitflow.render.paraview.probe.__file__, str(pvd_case / "paraview/case.pvd")],
                           capture_output=True, text=True, timeout=300, env=_pvpython_env(),
                           cwd=pvd_case)
     lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT ")]

@@ -2,7 +2,7 @@
 picture checked: not blank, the grains where the frame has them, the barrier visible.
 
 The state fixes the camera (``SETTINGS["camera"]``), so every grain centre and every point of
-the barrier projects to a known pixel (:meth:`slitflow.io.pv_state.Camera.project`). The case
+the barrier projects to a known pixel (:meth:`slitflow.render.camera.Camera.project`). The case
 is ``tests/data/liggghts_case``, written by LIGGGHTS.
 """
 
@@ -17,7 +17,7 @@ import pytest
 from PIL import Image
 
 from slitflow.io.h5 import iter_h5_frames
-from slitflow.io.pv_state import Camera
+from slitflow.render.camera import Camera
 from tests.conftest import slitflow_cli
 
 DATA = Path(__file__).parent / "data" / "liggghts_case"
@@ -55,9 +55,7 @@ def rendered(tmp_path_factory):
 
 
 def _camera(settings: dict) -> Camera:
-    c = settings["camera"]
-    return Camera(tuple(c["position"]), tuple(c["focal_point"]), tuple(c["view_up"]),
-                  c["view_angle"])
+    return Camera.from_paraview(settings["camera"])
 
 
 def _grains(r) -> tuple[np.ndarray, np.ndarray]:

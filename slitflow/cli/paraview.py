@@ -20,7 +20,7 @@ import subprocess
 from pathlib import Path
 
 from slitflow.folders import CASE_FILES
-from slitflow.io.pv_state import ParaViewError, pvd_times, render_tools
+from slitflow.render.paraview.state import ParaViewError, pvd_times, render_tools
 
 __all__ = ["add_parser", "run"]
 
@@ -91,7 +91,7 @@ def _open_gui(state: Path, no_open: bool) -> None:
                else " (the paraview GUI is not installed: Debian package paraview)")
         print(f"open it with: {command}{why}")
         return
-    from slitflow.io.pv_state import pvpython_env
+    from slitflow.render.paraview.state import pvpython_env
 
     proc = subprocess.Popen([gui, f"--script={state}"], cwd=state.parent, env=pvpython_env(),
                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
@@ -101,7 +101,7 @@ def _open_gui(state: Path, no_open: bool) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``paraview``; returns the exit code (errors are raised as SlitflowError)."""
-    from slitflow.io.pv_state import SIZE, screenshot, write_state
+    from slitflow.render.paraview.state import SIZE, screenshot, write_state
 
     case = args.case
     if not (case / CASE_FILES["case_json"]).is_file():

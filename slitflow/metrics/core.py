@@ -15,9 +15,7 @@ import numpy as np
 from statsmodels.stats.proportion import proportion_confint
 
 from slitflow.metrics.config import DEFAULT, MetricsConfig
-
-G = 9.81
-
+from slitflow.physics import GRAVITY as G
 
 # --------------------------------------------------------------------------- forces
 

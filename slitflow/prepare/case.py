@@ -19,6 +19,7 @@ import numpy as np
 
 from slitflow import __version__, liggghts, physics
 from slitflow.folders.case import CASE_FILES
+from slitflow.physics import GRAVITY
 from slitflow.prepare import deck, fingerprint
 from slitflow.prepare.barrier import Barrier, barrier_mesh, plane_mesh, write_stl
 from slitflow.prepare.bed import append_bed, bed_positions
@@ -37,7 +38,6 @@ from slitflow.study import grading
 from slitflow.study.derive import (
     APPROACH_GAUGE_HALF_LENGTH_D,
     APPROACH_GAUGE_UPSTREAM_D,
-    GRAVITY,
     contact_input,
     contact_times,
     steps,

@@ -24,6 +24,7 @@ import numpy as np
 from slitflow.atomic import atomic_write_bytes
 from slitflow.render import gl
 from slitflow.render.camera import SLIT_DEPTH_D, StudyCameras
+from slitflow.render.palette import BACKGROUND, BARRIER_COLOUR, BARRIER_OPACITY, COLORMAP
 from slitflow.render.scene import (
     CaseScene,
     barrier_polydata,
@@ -42,7 +43,6 @@ WINDOW = (800, 450)
 VIEWS = {"oblique": "oblique view from upstream",
          "slit": "through the slit from downstream (the grains within 4 D upstream of the "
                  "barrier and in the slit)"}
-COLORMAP = "viridis"
 #: Fragment code of a grain's splat: the disc of the square, darkened towards its rim (a sphere
 #: lit from the camera); outside the disc nothing is drawn.
 SPHERE_SPLAT = """//VTK::Color::Impl
@@ -52,10 +52,6 @@ SPHERE_SPLAT = """//VTK::Color::Impl
   ambientColor *= shade;
   diffuseColor *= shade;
 """
-BACKGROUND = "white"
-BARRIER_COLOUR = (0.35, 0.45, 0.75)
-#: Barrier opacity per view: see through it from upstream; the slit view shows the panels.
-BARRIER_OPACITY = {"oblique": 0.45, "slit": 0.8}
 
 
 def png_bytes(img: np.ndarray, colours: int = 256) -> bytes:
@@ -185,7 +181,7 @@ class Painter:
     def _set_view(self, view: str) -> None:
         cam = getattr(self.cameras, view)
         p = self.plotter
-        p.camera_position = cam.as_pyvista()
+        p.camera_position = cam.to_pyvista()
         p.camera.view_angle = cam.view_angle
         if self._barrier is not None:
             self._barrier.prop.opacity = BARRIER_OPACITY[view]

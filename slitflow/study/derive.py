@@ -16,10 +16,9 @@ from __future__ import annotations
 import math
 
 from slitflow import physics
+from slitflow.physics import GRAVITY
 from slitflow.prepare.contact import ContactInput
 from slitflow.study import grading
-
-GRAVITY = 9.81  # m/s2
 
 #: The approach gauge section, in grain diameters D: centred ``APPROACH_GAUGE_UPSTREAM_D``
 #: upstream of the barrier's face, ``APPROACH_GAUGE_HALF_LENGTH_D`` long either side. The deck

@@ -10,10 +10,10 @@ from __future__ import annotations
 import math
 
 from slitflow import physics
+from slitflow.physics import GRAVITY as G
 from slitflow.prepare.contact import ContactInput
 from slitflow.verify.scenario import Atom, Scenario
 
-G = 9.81
 RIGID = 1.0e30  # Young's modulus [Pa] standing for a rigid wall (Y* then equals the grain's)
 
 # Chung & Ooi (2011), Table 1

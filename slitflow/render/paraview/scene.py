@@ -3,8 +3,10 @@
 This file runs inside ParaView (``paraview --script=case_state.py``, File > Load State, or
 ``pvpython``), so it may only use ParaView's Python and the standard library. slitflow copies it
 into ``<case>/paraview/case_state.py`` after a ``SETTINGS`` dictionary computed from the case
-(:mod:`slitflow.io.pv_state`); the state then calls :func:`build`. Keeping the scene in one
-static file means the state is plain, readable ParaView code and the case values are data.
+(:mod:`slitflow.render.paraview.state`); the state then calls :func:`build`. Keeping the scene
+in one static file means the state is plain, readable ParaView code and the case values are
+data: the camera as ParaView's view properties (:meth:`slitflow.render.camera.Camera.to_paraview`)
+and the colours of :mod:`slitflow.render.palette`.
 
 What the scene shows (``docs/paraview.md``, "One command"):
 
@@ -13,15 +15,13 @@ What the scene shows (``docs/paraview.md``, "One command"):
   ``radius`` array with factor 2, every point glyphed (ParaView's default samples a subset);
 * coloured by ``speed`` on a fixed range ``0 .. SETTINGS["speed_max"]`` (the largest speed of
   the case, so colours mean the same at every time), with a colour bar titled in m/s;
-* block 1, the barrier, as a translucent grey surface, and the channel's edges as an outline;
+* block 1, the barrier, as a translucent grey surface (``SETTINGS["barrier_colour"]``), and
+  the channel's edges as an outline;
 * the animation time in seconds in the upper left corner;
 * the camera of ``SETTINGS["camera"]`` (computed from the channel's geometry).
 """
 
 import os
-
-GREY = [0.42, 0.44, 0.50]
-DARK = [0.25, 0.25, 0.25]
 
 
 def _block(pv, reader, index, name):
@@ -52,8 +52,8 @@ def _grains(pv, view, reader, s):
     bar = pv.GetScalarBar(lut, view)
     bar.Title = "speed [m/s]"
     bar.ComponentTitle = ""
-    bar.TitleColor = DARK
-    bar.LabelColor = DARK
+    bar.TitleColor = s["line_colour"]
+    bar.LabelColor = s["line_colour"]
     bar.WindowLocation = "Any Location"
     bar.Orientation = "Vertical"
     bar.Position = s["colorbar_position"]
@@ -68,8 +68,8 @@ def _barrier(pv, view, reader, s):
     shown = pv.Show(barrier, view)
     shown.Representation = "Surface"
     shown.ColorArrayName = ["POINTS", ""]
-    shown.AmbientColor = GREY
-    shown.DiffuseColor = GREY
+    shown.AmbientColor = s["barrier_colour"]
+    shown.DiffuseColor = s["barrier_colour"]
     shown.Opacity = s["barrier_opacity"]
     return barrier
 
@@ -81,28 +81,27 @@ def _channel(pv, view, s):
     box.Center = [(hi[i] + lo[i]) / 2 for i in range(3)]
     shown = pv.Show(box, view)
     shown.Representation = "Outline"
-    shown.AmbientColor = DARK
-    shown.DiffuseColor = DARK
+    shown.AmbientColor = s["line_colour"]
+    shown.DiffuseColor = s["line_colour"]
     return box
 
 
-def _time(pv, view):
+def _time(pv, view, s):
     clock = pv.AnnotateTime(registrationName="time [s]")
     clock.Format = "t = {time:.3f} s"
     shown = pv.Show(clock, view)
     shown.WindowLocation = "Upper Left Corner"
     shown.FontSize = 22
-    shown.Color = DARK
+    shown.Color = s["line_colour"]
     return clock
 
 
 def set_camera(view, camera):
-    """Put the camera of ``SETTINGS["camera"]`` on ``view`` (perspective, vertical angle)."""
-    view.CameraParallelProjection = 0
-    view.CameraPosition = camera["position"]
-    view.CameraFocalPoint = camera["focal_point"]
-    view.CameraViewUp = camera["view_up"]
-    view.CameraViewAngle = camera["view_angle"]
+    """Put the camera of ``SETTINGS["camera"]`` on ``view``: ParaView's own view properties
+    (``CameraPosition``, ``CameraFocalPoint``, ``CameraViewUp``, ``CameraViewAngle``,
+    ``CameraParallelProjection``), set one by one."""
+    for name, value in camera.items():
+        setattr(view, name, value)
 
 
 def build(settings, here):
@@ -121,7 +120,7 @@ def build(settings, here):
     _grains(pv, view, reader, settings)
     _barrier(pv, view, reader, settings)
     _channel(pv, view, settings)
-    _time(pv, view)
+    _time(pv, view, settings)
     pv.Hide(reader, view)
     anim = pv.GetAnimationScene()
     anim.UpdateAnimationUsingDataTimeSteps()

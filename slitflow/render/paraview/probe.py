@@ -1,8 +1,8 @@
 """Script run by ParaView's own ``pvpython`` to check a ``.pvd`` (used by tests and users).
 
-Usage: ``pvpython slitflow/io/pv_probe.py case.pvd`` (strip ``PYTHONPATH``, ``PYTHONHOME`` and
-``VIRTUAL_ENV`` from the environment first). It may only use
-ParaView's Python and the standard library (pvpython cannot import the venv). It prints one line
+Usage: ``pvpython slitflow/render/paraview/probe.py case.pvd`` (strip ``PYTHONPATH``,
+``PYTHONHOME`` and ``VIRTUAL_ENV`` from the environment first). It may only use ParaView's
+Python and the standard library (pvpython cannot import the venv). It prints one line
 ``RESULT {json}`` with the time values, the points per block at every time and the point-array
 names of the first block; pvpython exits 0 even after reader errors, so callers must check it.
 """

@@ -1,32 +1,32 @@
 """A ParaView state for one case, and its picture rendered headless by ParaView itself.
 
 ``write_state(case)`` writes ``<case>/paraview/case_state.py`` next to ``case.pvd``: a ParaView
-*Python* state, the scene of :mod:`slitflow.io.pv_scene` after a ``SETTINGS`` dictionary made
-here from the case (camera, colour range, channel box). A Python state rather than a ``.pvsm``
-XML state because the same file runs in the GUI (``paraview --script=...`` or File > Load
-State) and in ``pvpython``, it finds ``case.pvd`` relative to its own location (a ``.pvsm``
-stores absolute file names and asks for new ones when the folder has moved), and it is short,
-readable code that does not depend on the ParaView version's proxy XML.
+*Python* state, the scene of :mod:`slitflow.render.paraview.scene` after a ``SETTINGS``
+dictionary made here from the case (camera, colour range, channel box). A Python state rather
+than a ``.pvsm`` XML state because the same file runs in the GUI (``paraview --script=...`` or
+File > Load State) and in ``pvpython``, it finds ``case.pvd`` relative to its own location (a
+``.pvsm`` stores absolute file names and asks for new ones when the folder has moved), and it
+is short, readable code that does not depend on the ParaView version's proxy XML.
 
 ``screenshot(case, png)`` runs ``pvpython`` under ``xvfb-run`` on the state with the epilogue
-:mod:`slitflow.io.pv_screenshot` (Debian's ParaView needs an X server to render;
+:mod:`slitflow.render.paraview.screenshot` (Debian's ParaView needs an X server to render;
 ``--force-offscreen-rendering`` alone crashes it) and checks that the PNG was written, because
 pvpython exits 0 after errors.
 
-The camera is computed here, not left to ParaView's "reset camera", so that a caller knows
-where every point lands in the picture (:meth:`Camera.project`, used by the tests).
+The camera is computed here (:meth:`slitflow.render.camera.Camera.fit`), not left to
+ParaView's "reset camera", so that a caller knows where every point lands in the picture
+(:meth:`~slitflow.render.camera.Camera.project`, used by the tests); the colours are the
+palette of every picture (:mod:`slitflow.render.palette`).
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 import shutil
 import subprocess
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -34,82 +34,32 @@ import numpy as np
 from slitflow.atomic import atomic_write_text
 from slitflow.errors import SlitflowError
 from slitflow.folders import CASE_FILES
+from slitflow.render import palette
+from slitflow.render.camera import Camera
 
-__all__ = ["Camera", "ParaViewError", "STATE_NAME", "case_settings", "pvd_times",
-           "screenshot", "state_text", "write_state"]
+__all__ = ["ParaViewError", "STATE_NAME", "case_settings", "pvd_times", "screenshot",
+           "state_text", "write_state"]
 
 STATE_NAME = "case_state.py"
 # From upstream, from the y = 0 side and from above: the grains on the bed, the barrier's
 # upstream face and the slit are all seen.
 VIEW_DIRECTION = (-1.0, -1.3, 1.1)
-VIEW_ANGLE = 30.0  # ParaView's default vertical view angle [deg]
 SIZE = (1200, 675)  # default picture [px]
 FILL = 0.88  # the channel's corners land within this fraction of the picture's half-sizes
-BACKGROUND = [1.0, 1.0, 1.0]
-COLORMAP = "Viridis (matplotlib)"  # no grey in it: grains never look like the barrier
-BARRIER_OPACITY = 0.4
+HERE = Path(__file__).parent
 
 
 class ParaViewError(SlitflowError):
     """ParaView, ``xvfb-run`` or the case's frames are missing, or the render failed."""
 
 
-@dataclass(frozen=True)
-class Camera:
-    """A perspective camera as VTK defines it (vertical view angle, in degrees)."""
-
-    position: tuple[float, float, float]
-    focal_point: tuple[float, float, float]
-    view_up: tuple[float, float, float]
-    view_angle: float = VIEW_ANGLE
-
-    def axes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Unit vectors right, up (orthogonalised ``view_up``) and forward of the view."""
-        fwd = np.subtract(self.focal_point, self.position, dtype=float)
-        fwd /= np.linalg.norm(fwd)
-        up = np.asarray(self.view_up, dtype=float)
-        up = up - fwd * (up @ fwd)
-        up /= np.linalg.norm(up)
-        return np.cross(fwd, up), up, fwd
-
-    def project(self, points, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
-        """Pixel columns/rows (row 0 at the top) and depths of ``points`` (n, 3)."""
-        right, up, fwd = self.axes()
-        rel = np.atleast_2d(np.asarray(points, dtype=float)) - np.asarray(self.position)
-        depth = rel @ fwd
-        t = math.tan(math.radians(self.view_angle) / 2)
-        ndc_x = (rel @ right) / (depth * t * width / height)
-        ndc_y = (rel @ up) / (depth * t)
-        px = np.column_stack([(ndc_x + 1) * width / 2, (1 - ndc_y) * height / 2])
-        return px, depth
-
-    def pixel_radius(self, radius, depth, height: int) -> np.ndarray:
-        """On-screen radius [px] of a sphere of ``radius`` at ``depth``."""
-        t = math.tan(math.radians(self.view_angle) / 2)
-        return np.asarray(radius, dtype=float) / (np.asarray(depth) * t) * height / 2
-
-    @classmethod
-    def fitting(cls, lo, hi, up, size: tuple[int, int] = SIZE) -> Camera:
-        """The camera looking along ``VIEW_DIRECTION`` at the box ``lo..hi``, as close as lets
-        every corner land within ``FILL`` of the picture."""
-        lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
-        focal = (lo + hi) / 2
-        back = np.asarray(VIEW_DIRECTION, dtype=float)
-        back /= np.linalg.norm(back)
-        probe = cls(tuple(focal + back), tuple(focal), tuple(up))
-        right, upv, fwd = probe.axes()
-        corners = np.array([[a, b, c] for a in (lo[0], hi[0]) for b in (lo[1], hi[1])
-                            for c in (lo[2], hi[2])]) - focal
-        t = math.tan(math.radians(VIEW_ANGLE) / 2) * FILL
-        aspect = size[0] / size[1]
-        dist = max(np.max(np.abs(corners @ right) / (t * aspect) - corners @ fwd),
-                   np.max(np.abs(corners @ upv) / t - corners @ fwd))
-        return cls(tuple(float(v) for v in focal + back * dist), tuple(float(v) for v in focal),
-                   tuple(float(v) for v in upv))
-
-    def as_dict(self) -> dict:
-        return {"position": list(self.position), "focal_point": list(self.focal_point),
-                "view_up": list(self.view_up), "view_angle": self.view_angle}
+def channel_camera(lo, hi, up, size: tuple[int, int] = SIZE) -> Camera:
+    """The camera looking along ``VIEW_DIRECTION`` at the box ``lo..hi`` [m], as close as lets
+    every corner land within ``FILL`` of a picture of ``size`` pixels."""
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    corners = np.array([[a, b, c] for a in (lo[0], hi[0]) for b in (lo[1], hi[1])
+                        for c in (lo[2], hi[2])])
+    return Camera.fit(corners, (lo + hi) / 2, VIEW_DIRECTION, up, size[0] / size[1], fill=FILL)
 
 
 def pvd_times(pvd: Path) -> list[float]:
@@ -150,17 +100,19 @@ def case_settings(case: str | os.PathLike, size: tuple[int, int] = SIZE) -> dict
     g = np.asarray((info.get("derived") or {}).get("gravity_vector") or (0.0, 0.0, -1.0),
                    dtype=float)
     up = -g / np.linalg.norm(g) if np.linalg.norm(g) > 0 else np.array([0.0, 0.0, 1.0])
-    cam = Camera.fitting(lo, hi, tuple(up), size)
+    cam = channel_camera(lo, hi, tuple(up), size)
     return {
         "pvd": "case.pvd",
         "written_in": str((case / CASE_FILES["paraview"]).resolve()),
         "case_id": info.get("case_id", case.name),
-        "camera": cam.as_dict(),
+        "camera": cam.to_paraview(),
         "channel": [[float(v) for v in lo], [float(v) for v in hi]],
         "speed_max": float(f"{speed_max:.3g}") if speed_max > 0 else 1.0,
-        "colormap": COLORMAP,
-        "background": BACKGROUND,
-        "barrier_opacity": BARRIER_OPACITY,
+        "colormap": palette.paraview_colormap(),
+        "background": list(palette.BACKGROUND),
+        "barrier_colour": list(palette.PARAVIEW_BARRIER),
+        "barrier_opacity": palette.BARRIER_OPACITY["oblique"],
+        "line_colour": list(palette.PARAVIEW_LINES),
         "sphere_resolution": [16, 12],
         "colorbar_position": [0.86, 0.15],
         "size": list(size),
@@ -168,8 +120,9 @@ def case_settings(case: str | os.PathLike, size: tuple[int, int] = SIZE) -> dict
 
 
 def state_text(settings: dict) -> str:
-    """The state: the scene (:mod:`slitflow.io.pv_scene`), the case's settings, the call."""
-    scene = (Path(__file__).with_name("pv_scene.py")).read_text()
+    """The state: the scene (:mod:`slitflow.render.paraview.scene`), the case's settings, the
+    call."""
+    scene = (HERE / "scene.py").read_text()
     head = (f"# ParaView state of case {settings['case_id']!r}, written by slitflow.\n"
             "# Open it with `paraview --script=case_state.py` (or File > Load State), or run\n"
             "# it with pvpython. It reads case.pvd from its own folder.\n")
@@ -217,12 +170,14 @@ def render_tools() -> tuple[str, str]:
 def screenshot(state: str | os.PathLike, png: str | os.PathLike, time: float,
                size: tuple[int, int] = SIZE, timeout: float = 900) -> dict:
     """Render ``state`` at ``time`` [s] into ``png`` with pvpython under xvfb-run; returns the
-    ``RESULT`` of :mod:`slitflow.io.pv_screenshot` (time shown, size, camera used)."""
+    ``RESULT`` of :mod:`slitflow.render.paraview.screenshot` (time shown, size, and the camera
+    ParaView used, as its view properties: :meth:`~slitflow.render.camera.Camera.from_paraview`
+    reads it)."""
     pvpython, xvfb = render_tools()
     png = Path(png).resolve()
     png.parent.mkdir(parents=True, exist_ok=True)
     tmp = png.with_name(f".{png.stem}.{os.getpid()}.png")
-    script = Path(__file__).with_name("pv_screenshot.py")
+    script = HERE / "screenshot.py"
     args = [pvpython, str(script), str(Path(state).resolve()), str(tmp), repr(float(time)),
             str(size[0]), str(size[1])]
     auth_dir = Path(tempfile.mkdtemp(prefix="slitflow-xauth-"))
