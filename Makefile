@@ -35,7 +35,7 @@ install-debs:
 
 venv: $(VENV)/.installed
 
-$(VENV)/.installed: pyproject.toml setup.py slitflow/io/_numkernel.c
+$(VENV)/.installed: pyproject.toml setup.py slitflow/io/dump/_numkernel.c
 	@$(PYTHON) -m venv $(VENV) 2>/dev/null || { $(SUDO) apt-get update -q && $(APT) python3-venv python3-pip && $(PYTHON) -m venv $(VENV); }
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q -e '.[dev]'

@@ -1,11 +1,12 @@
 """Build configuration beyond pyproject.toml: the optional compiled number kernel.
 
-``slitflow.io._numkernel`` (``slitflow/io/_numkernel.c``, plain C API, no numpy headers) is
-compiled when slitflow is installed. It is optional: without a C compiler the install still
-succeeds and the dump reader uses pandas, with the same results (``slitflow/io/numkernel.py``).
+``slitflow.io.dump._numkernel`` (``slitflow/io/dump/_numkernel.c``, plain C API, no numpy
+headers) is compiled when slitflow is installed. It is optional: without a C compiler the install
+still succeeds and the dump reader uses pandas, with the same results
+(``slitflow/io/dump/numkernel.py``).
 """
 
 from setuptools import Extension, setup
 
-setup(ext_modules=[Extension("slitflow.io._numkernel", ["slitflow/io/_numkernel.c"],
+setup(ext_modules=[Extension("slitflow.io.dump._numkernel", ["slitflow/io/dump/_numkernel.c"],
                              optional=True)])

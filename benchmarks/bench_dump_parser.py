@@ -17,7 +17,7 @@ What it does:
    * ``slitflow.io.iter_frames`` (default threads = up to 2) and with ``threads=1``: every frame
      split into named numpy columns, ``id``/``type`` as int64, errors checked; then again with
      the pandas backend it falls back to when the compiled kernel was not built at install
-     (``slitflow.io.numkernel``).
+     (``slitflow.io.dump.numkernel``).
    * ``pandas.read_csv`` with every advantage: C engine, ``dtype=float64``,
      ``na_filter=False``, ``usecols`` to drop the empty column the trailing space makes, and
      ``skiprows`` = the set of header line numbers, *computed outside the timed region* from the
@@ -170,7 +170,8 @@ def main(argv: list[str] | None = None) -> int:
             rows += len(fr["x"])
         return rows
 
-    from slitflow.io import dump, numkernel
+    from slitflow.io import dump
+    from slitflow.io.dump import numkernel
 
     kernel = numkernel.available()
     print(f"slitflow backend: {'compiled kernel' if kernel else 'pandas (kernel not built)'}")
@@ -179,11 +180,11 @@ def main(argv: list[str] | None = None) -> int:
     for label, th, use_c in runs:
         if use_c and not kernel:
             continue
-        dump.USE_C_KERNEL = use_c
+        dump.reader.USE_C_KERNEL = use_c
         t, rows = best(lambda th=th: slitflow_run(th), args.repeat)
         assert rows == nrows, (rows, nrows)
         results[label] = (t, rows)
-    dump.USE_C_KERNEL = True
+    dump.reader.USE_C_KERNEL = True
 
     import pandas as pd
 

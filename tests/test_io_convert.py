@@ -40,7 +40,7 @@ def test_glob_to_h5_and_pvd(data_case, tmp_path):
 def test_errors_are_one_line_exit_2_and_leave_nothing(data_case, tmp_path):
     res = convert(str(tmp_path / "nothing_*.dump"), "--to", "h5", "--out", str(tmp_path))
     assert res.returncode == 2 and res.stderr.count("\n") == 1
-    assert res.stderr.startswith("slitflow convert: error: no file matches")
+    assert res.stderr.startswith("error: no file matches")
     bad = tmp_path / "in" / "broken.dump"
     bad.parent.mkdir()
     lines = (data_case / "post/downstream.dump").read_text().splitlines(keepends=True)

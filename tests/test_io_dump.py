@@ -24,11 +24,11 @@ STEPS = io_fixtures.STEPS
 @pytest.fixture(autouse=True, params=["c-kernel", "pandas"])
 def backend(request, monkeypatch):
     """Every test runs with the compiled kernel and with the pandas fallback."""
-    from slitflow.io import numkernel
+    from slitflow.io.dump import numkernel
 
     if request.param == "c-kernel" and not numkernel.available():
-        pytest.skip("slitflow.io._numkernel is not built (the pandas path is used)")
-    monkeypatch.setattr(dump, "USE_C_KERNEL", request.param == "c-kernel")
+        pytest.skip("slitflow.io.dump._numkernel is not built (the pandas path is used)")
+    monkeypatch.setattr(dump.reader, "USE_C_KERNEL", request.param == "c-kernel")
     return request.param
 
 
@@ -116,7 +116,7 @@ def test_small_chunks_and_parts_give_identical_frames(data_case, monkeypatch):
     """Chunk and piece boundaries fall mid-line and mid-frame; nothing may change."""
     path = data_case / "post/downstream.dump"
     ref = read_frames(path)
-    monkeypatch.setattr(dump, "_PART", 700)
+    monkeypatch.setattr(dump.reader, "_PART", 700)
     for chunk in (97, 4096):
         got = list(dump.DumpReader(path, chunk_size=chunk, threads=2, mmap=False))
         assert [f.timestep for f in got] == [f.timestep for f in ref]
@@ -276,7 +276,7 @@ MEM_PROBE = r"""
 import resource, sys
 import numpy, pandas  # imported before the baseline
 from slitflow.io import dump, iter_frames
-dump._RELEASE = 4 << 20
+dump.reader._RELEASE = 4 << 20
 r0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 frames = rows = 0
 for fr in iter_frames(sys.argv[1], on_error=sys.argv[2]):

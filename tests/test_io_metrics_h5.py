@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from slitflow.io.metrics_h5 import write_metrics_h5
+from slitflow.io.h5.metrics import write_metrics_h5
 from slitflow.metrics.config import DEFAULT
 
 

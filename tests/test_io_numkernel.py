@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from slitflow.io import blocks, numkernel
+from slitflow.io.dump import blocks, numkernel
 
 TOKENS = [
     "0", "-0", "+5", "1", "0.1", "0.181568", "-1.77443e-05", "1.309", "2.7256", "1e-320",
@@ -22,7 +22,7 @@ BAD = ["1.2.3", "1e", "--1", "0x10", "1,5", "abc", "1e+", "5-", "0x1p3", "nan(1)
        "1e5e5", "e5", "."]
 
 needs_kernel = pytest.mark.skipif(not numkernel.available(),
-                                  reason="slitflow.io._numkernel is not built (no C compiler "
+                                  reason="slitflow.io.dump._numkernel is not built (no C compiler "
                                          "at install; the pandas path is used)")
 
 
@@ -103,7 +103,7 @@ def test_structure_is_checked(block, nrows, bad):
 
 @needs_kernel
 def test_buffer_too_small_is_an_error():
-    from slitflow.io import _numkernel
+    from slitflow.io.dump import _numkernel
 
     with pytest.raises(ValueError, match="nrows \\* ncols"):
         _numkernel.parse_block(b"1 2 \n", 1, 2, np.empty(1))

@@ -10,9 +10,9 @@ import pytest
 from slitflow import liggghts
 from slitflow.cli.verify import run
 from slitflow.verify import compare
-from slitflow.verify.benchmarks import BENCHMARKS
 from slitflow.verify.liggghts_runner import deck_text
 from slitflow.verify.runner import run_benchmark
+from slitflow.verify.suite import BENCHMARKS
 
 pytestmark = [pytest.mark.liggghts,
               pytest.mark.skipif(not liggghts.available(), reason="LIGGGHTS binary not installed")]

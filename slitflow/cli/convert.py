@@ -2,8 +2,9 @@
 
 A frame that cannot be read (a truncated or edited copy) is skipped with one
 ``skipped: FILE:LINE: reason`` line on stderr and the others are converted (exit 0);
-``--strict`` makes it an error instead. Errors are one line on stderr and exit code 2, never a
-traceback, and never a half-written output (the writers stage and rename).
+``--strict`` makes it an error instead. Errors are raised as :class:`SlitflowIOError`, which the
+command line prints as one line and exit code 2 (:mod:`slitflow.cli`), and never leave a
+half-written output (the writers stage and rename).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from pathlib import Path
 
 from slitflow.io.dump import resolve_dump_paths
 from slitflow.io.errors import SlitflowIOError
-from slitflow.io.formats import WRITERS, get_writer
+from slitflow.io.formats import Format, WriteResult, get_writer, writable_names
 
 __all__ = ["add_parser", "run", "output_stem"]
 
@@ -31,7 +32,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
                     "timestep in their name; *_boundingBox_* files are skipped.",
     )
     p.add_argument("dumps", nargs="+", metavar="DUMP", help="dump file or glob (quote globs)")
-    p.add_argument("--to", required=True, choices=sorted(WRITERS), help="output format")
+    p.add_argument("--to", required=True, choices=writable_names(), help="output format")
     p.add_argument("--out", type=Path, default=None, metavar="DIR",
                    help="output folder (default: the folder of the first dump)")
     p.add_argument("--timestep", type=float, default=None, metavar="DT",
@@ -50,38 +51,50 @@ def output_stem(first: Path) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``convert``; returns the exit code (0 ok, 2 error)."""
+    """Run ``convert``; returns 0, or raises a :class:`SlitflowIOError` (exit 2)."""
+    if args.timestep is not None and not args.timestep > 0:
+        raise SlitflowIOError(f"--timestep must be > 0, not {args.timestep}")
     try:
-        if args.timestep is not None and not args.timestep > 0:
-            raise ValueError(f"--timestep must be > 0, not {args.timestep}")
         paths = resolve_dump_paths(args.dumps)
-        out = args.out if args.out is not None else paths[0].parent
-        writer = get_writer(args.to)
-        stem = output_stem(paths[0])
-        before = set(out.iterdir()) if out.is_dir() else None
-        res = writer(paths, out, stem, args.timestep)
-        main, n = res[0], res[1]
-        problems, notes = (list(res[2]), list(res[3])) if len(res) > 3 else ([], [])
-        if problems and getattr(args, "strict", False):
-            _remove_new(out, before)
-            raise SlitflowIOError(f"{problems[0]} (--strict: nothing written)")
-        if n == 0:
-            _remove_new(out, before)
-            raise SlitflowIOError(
-                f"no readable frame in {len(paths)} file{'s' if len(paths) != 1 else ''}"
-                + (f"; first problem: {problems[0]}" if problems else " (empty)"))
-    except (SlitflowIOError, OSError, ValueError, KeyError) as exc:
-        msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        print(f"slitflow convert: error: {msg}", file=sys.stderr)
-        return 2
-    for note in notes:
+    except FileNotFoundError as exc:
+        raise SlitflowIOError(str(exc)) from None
+    out = args.out if args.out is not None else paths[0].parent
+    res = _convert(get_writer(args.to), paths, out, args.timestep,
+                   getattr(args, "strict", False))
+    for note in res.notes:
         print(f"slitflow convert: note: {note}", file=sys.stderr)
-    for p in problems:
+    for p in res.problems:
         print(f"slitflow convert: skipped: {p}", file=sys.stderr)
-    print(f"wrote {main} ({n} frames from {len(paths)} file{'s' if len(paths) != 1 else ''}"
-          + (f"; {len(problems)} unreadable part{'s' if len(problems) != 1 else ''} skipped"
-             if problems else "") + ")")
+    files = f"{len(paths)} file{'s' if len(paths) != 1 else ''}"
+    skipped = len(res.problems)
+    print(f"wrote {res.path} ({res.n_frames} frames from {files}"
+          + (f"; {skipped} unreadable part{'s' if skipped != 1 else ''} skipped"
+             if skipped else "") + ")")
     return 0
+
+
+def _convert(writer: Format, paths: list[Path], out: Path, timestep: float | None,
+             strict: bool) -> WriteResult:
+    """Write ``paths`` with ``writer``; with ``strict`` a skipped part, and always an output
+    without frames, removes what was written and is an error."""
+    before = set(out.iterdir()) if out.is_dir() else None
+    try:
+        res = writer.write(paths, out, output_stem(paths[0]), timestep)
+    except OSError as exc:
+        raise SlitflowIOError(f"{out}: {exc.strerror or exc}") from None
+    except SlitflowIOError:
+        raise
+    except (ValueError, KeyError) as exc:  # two frames of one time; a dump without x y z
+        raise SlitflowIOError(exc.args[0] if exc.args else str(exc)) from None
+    if res.problems and strict:
+        _remove_new(out, before)
+        raise SlitflowIOError(f"{res.problems[0]} (--strict: nothing written)")
+    if res.n_frames == 0:
+        _remove_new(out, before)
+        raise SlitflowIOError(
+            f"no readable frame in {len(paths)} file{'s' if len(paths) != 1 else ''}"
+            + (f"; first problem: {res.problems[0]}" if res.problems else " (empty)"))
+    return res
 
 
 def _remove_new(out: Path, before: set[Path] | None) -> None:

@@ -7,13 +7,8 @@ import threading
 from pathlib import Path
 
 from slitflow.runner import case_runner
-from slitflow.runner.backend import RunOptions, run_study
-from slitflow.runner.local import LocalBackend
-from slitflow.runner.slurm import backend as slurm
+from slitflow.runner.backend import BACKENDS, RunOptions, run_study
 from slitflow.runner.status import read_status
-
-# --backend NAME -> the backend that runs the planned cases
-BACKENDS = {"local": LocalBackend, "slurm": slurm.SlurmBackend}
 
 
 def add_parser(sub) -> None:
@@ -50,8 +45,10 @@ def add_parser(sub) -> None:
     out.add_argument("--quiet", "-q", action="store_true", help="print only the final summary")
     p.add_argument("--interval", type=float, default=30.0, metavar="SECONDS",
                    help="seconds between progress summaries with --plain (default 30)")
-    p.add_argument("--backend", choices=tuple(BACKENDS), default="local",
-                   help="where to run: this machine (default) or a Slurm job array")
+    p.add_argument("--backend", choices=BACKENDS.names(), default="local",
+                   help="where to run: " + "; ".join(f"{n}: {b.description}"
+                                                     for n, b in BACKENDS.items())
+                   + " (default local)")
     _add_slurm_arguments(p)
     p.set_defaults(func=run)
 

@@ -1,20 +1,20 @@
 """``slitflow verify``: run the contact-law benchmarks on LIGGGHTS and the reference kernel.
 
 Writes ``verify.csv``, ``verify.md`` and figures into ``--out`` (default ``runs/verify``); the
-exit code is 1 when any check fails, 2 when LIGGGHTS is missing or fails.
+exit code is 1 when any check fails, 2 when LIGGGHTS is missing or fails (a
+:class:`~slitflow.liggghts.LiggghtsError`, printed by :mod:`slitflow.cli`).
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from slitflow import liggghts
 from slitflow.liggghts import LiggghtsError
 from slitflow.verify import compare, figures
-from slitflow.verify.benchmarks import BENCHMARKS
 from slitflow.verify.runner import run_all
+from slitflow.verify.suite import BENCHMARKS
 
 
 def _names(values: list[str] | None) -> list[str] | None:
@@ -44,16 +44,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
+    """Run ``verify``; returns 0 (every check passed) or 1, or raises a
+    :class:`~slitflow.liggghts.LiggghtsError` (exit 2)."""
     if not liggghts.available():
-        print("error: verify: the LIGGGHTS binary was not found (install the Debian package "
-              "'liggghts' or set SLITFLOW_LIGGGHTS)", file=sys.stderr)
-        return 2
+        raise LiggghtsError("verify: the LIGGGHTS binary was not found (install the Debian "
+                            "package 'liggghts' or set SLITFLOW_LIGGGHTS)")
     out = Path(args.out)
-    try:
-        rows, plots, _ = run_all(_names(args.only), args.full, out / "work")
-    except LiggghtsError as exc:
-        print(f"error: verify: {exc}", file=sys.stderr)
-        return 2
+    rows, plots, _ = run_all(_names(args.only), args.full, out / "work")
     csv_path, md_path = compare.write(rows, out)
     made = figures.write_all(plots, out)
     print(compare.to_markdown(rows))

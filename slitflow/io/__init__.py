@@ -1,5 +1,10 @@
 """Reading and writing LIGGGHTS output: text dumps, time series, HDF5 and ParaView files.
 
+One subpackage per file format, each registering itself (:mod:`slitflow.io.formats`):
+``dump/`` (LIGGGHTS text dumps: the streaming reader), ``h5/`` (slitflow's HDF5 files),
+``vtk/`` (ParaView's ``.pvd`` series; LIGGGHTS' legacy VTK and STL dumps). Shared by all:
+:class:`Frame` (:mod:`slitflow.io.frame`) and the errors (:mod:`slitflow.io.errors`).
+
 Public API:
 
 Dumps (:mod:`slitflow.io.dump`)
@@ -10,13 +15,13 @@ Series (:mod:`slitflow.io.series`)
     :func:`read_series` (``fix print``), :func:`read_passed` (``fix massflow/mesh file``).
 HDF5 (:mod:`slitflow.io.h5`, layout in ``docs/hdf5-layout.md``)
     :func:`write_case_h5` (incremental, atomic), :func:`write_dump_h5`,
-    :func:`iter_h5_frames`, :func:`read_h5_table`.
-Study metrics (:mod:`slitflow.io.metrics_h5`)
-    :func:`~slitflow.io.metrics_h5.write_metrics_h5` (``metrics.h5`` of ``slitflow report``).
+    :func:`iter_h5_frames`, :func:`read_h5_table`; a study's ``metrics.h5``:
+    :func:`~slitflow.io.h5.metrics.write_metrics_h5`.
 ParaView (:mod:`slitflow.io.vtk`, ``docs/paraview.md``)
     :func:`write_case_pvd`, :func:`write_pvd`, :func:`write_vtp`, :func:`stl_to_vtp`.
 Formats (:mod:`slitflow.io.formats`)
-    :func:`read_any`, :func:`register_writer`, :func:`register_reader`.
+    :func:`read_any`, :func:`guess_format`, :func:`get_format`, :func:`register_format`,
+    :class:`Format`, :class:`WriteResult`.
 Errors (:mod:`slitflow.io.errors`)
     :class:`DumpFormatError` (``path``, ``line``, ``reason``), :class:`SlitflowIOError`.
 
@@ -30,9 +35,17 @@ Example::
 from __future__ import annotations
 
 from slitflow.io import dump
-from slitflow.io.dump import DumpReader, Frame, iter_frames, read_frames, resolve_dump_paths
+from slitflow.io.dump import DumpReader, iter_frames, read_frames, resolve_dump_paths
 from slitflow.io.errors import DumpFormatError, SlitflowIOError, UnknownFormatError
-from slitflow.io.formats import read_any, register_reader, register_writer
+from slitflow.io.formats import (
+    Format,
+    WriteResult,
+    get_format,
+    guess_format,
+    read_any,
+    register_format,
+)
+from slitflow.io.frame import Frame
 from slitflow.io.h5 import (
     H5Summary,
     iter_h5_frames,
@@ -46,12 +59,16 @@ from slitflow.io.vtk import PvdSummary, stl_to_vtp, write_case_pvd, write_pvd, w
 __all__ = [
     "DumpFormatError",
     "DumpReader",
+    "Format",
     "Frame",
     "H5Summary",
     "PvdSummary",
     "SlitflowIOError",
     "UnknownFormatError",
+    "WriteResult",
     "dump",
+    "get_format",
+    "guess_format",
     "iter_frames",
     "iter_h5_frames",
     "read_any",
@@ -59,8 +76,7 @@ __all__ = [
     "read_h5_table",
     "read_passed",
     "read_series",
-    "register_reader",
-    "register_writer",
+    "register_format",
     "resolve_dump_paths",
     "stl_to_vtp",
     "write_case_h5",

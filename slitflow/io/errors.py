@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from slitflow.errors import SlitflowError
+from slitflow.registry import UnknownNameError
 
 
 class SlitflowIOError(SlitflowError):
@@ -41,5 +42,5 @@ class DumpFormatError(SlitflowIOError, ValueError):
         return {"path": self.path, "line": self.line, "reason": self.reason}
 
 
-class UnknownFormatError(SlitflowIOError, ValueError):
-    """No reader or writer is registered for the requested format."""
+class UnknownFormatError(SlitflowIOError, UnknownNameError, ValueError):
+    """No format of that name is registered, or it cannot do what was asked (read or write)."""

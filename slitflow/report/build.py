@@ -20,7 +20,7 @@ import pandas as pd
 
 from slitflow.atomic import atomic_write_text
 from slitflow.folders import load_manifest
-from slitflow.io.metrics_h5 import write_metrics_h5
+from slitflow.io.h5.metrics import write_metrics_h5
 from slitflow.metrics.baseline import baseline_comparison
 from slitflow.metrics.case import CaseResult
 from slitflow.metrics.classes import class_table

@@ -4,16 +4,22 @@
 lets the backend refuse options or a machine it cannot work with, selects the cases, locks
 the study and plans which cases to take on (:mod:`.plan`). Only then does the backend act, on
 the plan, with the study still locked, so that no two runners ever start the same case.
+
+A backend is a :class:`Backend` subclass that registers itself by name with
+:func:`register_backend` in its own module, listed in :data:`BACKENDS` (the one
+:class:`~slitflow.registry.Registry` way of formats and benchmarks too): ``slitflow run
+--backend NAME`` offers every registered name.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, ClassVar
 
 from slitflow.errors import SlitflowError
 from slitflow.folders import load_manifest
+from slitflow.registry import Registry
 from slitflow.runner.lock import StudyLock
 from slitflow.runner.plan import Plan, archived_cases, plan, select_cases
 
@@ -47,15 +53,41 @@ class RunOptions:
         return cls(**{f.name: getattr(ns, f.name) for f in fields(cls) if hasattr(ns, f.name)})
 
 
-class Backend(Protocol):
-    """Runs, or hands to a scheduler, the planned cases of a study."""
+class Backend:
+    """Runs, or hands to a scheduler, the planned cases of a study.
+
+    Attributes
+    ----------
+    name : str
+        ``slitflow run --backend NAME``.
+    description : str
+        One line for ``--help``.
+    """
+
+    name: ClassVar[str] = ""
+    description: ClassVar[str] = ""
 
     def check(self, options: RunOptions) -> None:
         """Raise SlitflowError for options or a machine this backend cannot run with; called
         before the study is locked or any case is touched."""
+        raise NotImplementedError
 
     def run(self, study_dir: Path, study: dict, planned: Plan, options: RunOptions) -> int:
         """Act on ``planned`` (the study lock is held) and return the exit code."""
+        raise NotImplementedError
+
+
+#: Name -> backend class, filled by the backends' own modules (imported on first use).
+BACKENDS: Registry[type[Backend]] = Registry(
+    "run backend", modules=("slitflow.runner.local", "slitflow.runner.slurm.backend"))
+
+
+def register_backend(cls: type[Backend]) -> type[Backend]:
+    """Class decorator: register a :class:`Backend` subclass under its ``name`` (a name taken
+    already is a :class:`~slitflow.registry.DuplicateNameError`)."""
+    if not (isinstance(cls, type) and issubclass(cls, Backend)):
+        raise TypeError(f"register_backend takes a Backend subclass, not {cls!r}")
+    return BACKENDS.register(cls.name, cls)
 
 
 def run_study(study_dir: Path, backend: Backend, options: RunOptions) -> int:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from slitflow import liggghts
 from slitflow.errors import SlitflowError
-from slitflow.runner.backend import RunOptions
+from slitflow.runner.backend import Backend, RunOptions, register_backend
 from slitflow.runner.case_runner import run_case
 from slitflow.runner.cost import (
     case_minutes,
@@ -65,12 +65,16 @@ def run_pool(study_dir: Path, cases: list[dict], jobs: int, np: int = 1,
         return list(ex.map(one, cases))
 
 
-class LocalBackend:
+@register_backend
+class LocalBackend(Backend):
     """``slitflow run`` on this machine: the pool above, with live progress and a summary.
 
     Exit codes: 0 all done, 1 a case failed, 130 interrupted (run again to resume), 2 a case
     was refused because its folder may hold finished output (see :func:`.plan.plan`).
     """
+
+    name = "local"
+    description = "this machine, --jobs cases at a time"
 
     def check(self, options: RunOptions) -> None:
         if options.np < 1:

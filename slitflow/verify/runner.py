@@ -11,9 +11,9 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from slitflow.errors import SlitflowError
-from slitflow.verify.benchmarks import BENCHMARKS, Benchmark, Result
 from slitflow.verify.liggghts_runner import run_liggghts
 from slitflow.verify.scenario import run_kernel
+from slitflow.verify.suite import BENCHMARKS, Benchmark, Result
 
 
 def _slug(text: str) -> str:

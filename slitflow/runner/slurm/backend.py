@@ -4,13 +4,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from slitflow.runner.backend import RunOptions
+from slitflow.runner.backend import Backend, RunOptions, register_backend
 from slitflow.runner.plan import Plan
 from slitflow.runner.slurm.submit import check_options, submit
 
 
-class SlurmBackend:
+@register_backend
+class SlurmBackend(Backend):
     """The planned cases as one job array; returns once Slurm has accepted it (exit 0)."""
+
+    name = "slurm"
+    description = "a Slurm job array, one task per case"
 
     def check(self, options: RunOptions) -> None:
         check_options(options)

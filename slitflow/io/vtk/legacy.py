@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
+from slitflow.io.dump.paths import step_from_name
 from slitflow.io.errors import DumpFormatError
 from slitflow.io.frame import Frame
-from slitflow.io.paths import step_from_name
 
 __all__ = ["read_vtk_frame", "read_stl_frame", "VECTOR_NAMES"]
 

@@ -10,10 +10,10 @@ from dataclasses import replace
 import numpy as np
 
 from slitflow import physics
-from slitflow.verify.benchmarks.base import Benchmark, Result, register
-from slitflow.verify.benchmarks.setups import PAPER, G, plane_scenario, resting_atom
 from slitflow.verify.compare import Row
 from slitflow.verify.scenario import Scenario
+from slitflow.verify.suite.base import Benchmark, Result, register
+from slitflow.verify.suite.setups import PAPER, G, plane_scenario, resting_atom
 
 
 def build_spin(full: bool) -> list[Scenario]:

@@ -1,8 +1,9 @@
-"""Which files a dump argument means, in which order, and what kind of file each one is.
+"""Which files a dump argument means, and in which order.
 
-Why by content and not by name: LIGGGHTS writes whatever name the deck gives (``dump.liggghts``,
-``post/dump*.stl``, ``*.vtk``), copies get renamed, and a ``.gz`` may hold any of them; the first
-bytes tell them apart reliably.
+What kind of file each one is, is told by its first bytes, not its name
+(:func:`slitflow.io.formats.sniff`): LIGGGHTS writes whatever name the deck gives
+(``dump.liggghts``, ``post/dump*.stl``, ``*.vtk``), copies get renamed, and a ``.gz`` may hold
+any of them.
 """
 
 from __future__ import annotations
@@ -13,19 +14,11 @@ import re
 from collections.abc import Iterable
 from pathlib import Path
 
-__all__ = ["resolve_dump_paths", "detect_format", "step_from_name", "rank_siblings", "KINDS"]
+__all__ = ["resolve_dump_paths", "step_from_name", "rank_siblings"]
 
 _GLOB_CHARS = re.compile(r"[*?\[]")
 _INTS = re.compile(r"\d+")
 _LAST_INT = re.compile(r"(\d+)(?!.*\d)")
-
-#: What :func:`detect_format` can answer, with the reader that handles it.
-KINDS = {
-    "lammps": "LIGGGHTS/LAMMPS text dump (dump custom, dump atom)",
-    "vtk": "legacy VTK (dump custom/vtk, atom/vtk, mesh/vtk, mesh/gran/VTK)",
-    "stl": "ASCII STL (dump mesh/stl)",
-}
-
 
 def _name_key(path: str) -> tuple:
     """Sort key: the integers of the file name in order (step first, then e.g. an MPI rank)."""
@@ -81,20 +74,3 @@ def resolve_dump_paths(paths: str | os.PathLike | Iterable[str | os.PathLike],
     if sort:
         out.sort(key=_name_key)
     return [Path(p) for p in out]
-
-
-def detect_format(head: bytes) -> str | None:
-    """``"lammps"``, ``"vtk"`` or ``"stl"`` from the first bytes of a (decompressed) file;
-    ``None`` for anything else (the text reader then reports the first line)."""
-    text = head.lstrip()[:64]
-    if text.startswith(b"# vtk DataFile"):
-        return "vtk"
-    if text.startswith(b"solid"):
-        return "stl"
-    if text.startswith(b"ITEM:"):
-        return "lammps"
-    return None
-
-
-def is_gzip(head: bytes) -> bool:
-    return head[:2] == b"\x1f\x8b"

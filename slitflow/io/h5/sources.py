@@ -2,7 +2,7 @@
 
 Why incremental: re-running ``report`` stats every source file; frames of files whose size and
 mtime did not change are copied from the previous ``case.h5`` (binary, fast) instead of being
-re-parsed, and if nothing changed the file is left alone (:mod:`slitflow.io.h5_write`).
+re-parsed, and if nothing changed the file is left alone (:mod:`slitflow.io.h5.write`).
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from pathlib import Path
 
 import h5py
 
-from slitflow.io.h5_layout import FORMAT, VERSION
-from slitflow.io.paths import rank_siblings
+from slitflow.io.dump.paths import rank_siblings
+from slitflow.io.h5.layout import FORMAT, VERSION
 
 __all__ = ["stat", "old_sources", "rank_groups"]
 

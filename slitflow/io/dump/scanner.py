@@ -1,7 +1,8 @@
 """Cutting a LIGGGHTS/LAMMPS text dump into frames: header lines, and the numeric block.
 
 The scanner finds where each frame's atom lines start and end (with ``find`` on a memory map, no
-copy) and parses the few ``ITEM:`` lines in Python; :mod:`slitflow.io.blocks` parses the numbers.
+copy) and parses the few ``ITEM:`` lines in Python; :mod:`slitflow.io.dump.blocks` parses the
+numbers.
 
 Regular files are memory-mapped (read-only, ``MADV_SEQUENTIAL``): no copy of the text except
 the numeric block handed to a worker, and the pages are file-backed page cache the kernel can
@@ -19,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from slitflow.io.blocks import show as _show
+from slitflow.io.dump.blocks import show as _show
 from slitflow.io.errors import DumpFormatError
 
 __all__ = ["FileScanner", "read_header", "GzipStream", "open_raw"]

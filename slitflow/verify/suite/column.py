@@ -9,10 +9,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from slitflow.verify.benchmarks.base import Benchmark, Result, register
-from slitflow.verify.benchmarks.setups import PAPER, G
 from slitflow.verify.compare import Row
 from slitflow.verify.scenario import Atom, Scenario
+from slitflow.verify.suite.base import Benchmark, Result, register
+from slitflow.verify.suite.setups import PAPER, G
 
 COLUMN = dict(n=3, spin=1.0, duration=0.3, fast_duration=0.15, dt=2.0e-5)
 

@@ -8,10 +8,10 @@ import math
 from dataclasses import replace
 
 from slitflow.verify import theory
-from slitflow.verify.benchmarks.base import Benchmark, Result, register
-from slitflow.verify.benchmarks.setups import hertz_input, impact_scenario, wall_contact_time
 from slitflow.verify.compare import Row
 from slitflow.verify.scenario import Scenario
+from slitflow.verify.suite.base import Benchmark, Result, register
+from slitflow.verify.suite.setups import hertz_input, impact_scenario, wall_contact_time
 
 ANGLES_FULL = (5, 15, 25, 35, 45, 55, 65, 75, 85)
 ANGLES_FAST = (15, 65)

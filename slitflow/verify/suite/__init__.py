@@ -9,19 +9,12 @@ stacked spheres.
 One module per benchmark (two for the elastic impacts, which share one module), each
 registering itself in :data:`BENCHMARKS` (:mod:`.base`); the set-ups they share are in
 :mod:`.setups`. :data:`MODULES` fixes the order ``slitflow verify`` runs and reports them in.
+(The package is the verification suite; the repository's ``benchmarks/`` folder is something
+else: speed and cost runs.)
 """
 
 from __future__ import annotations
 
-import importlib
-
-from slitflow.verify.benchmarks.base import BENCHMARKS, Benchmark, Result, register
-
-#: The benchmark modules, in the order their benchmarks run and are reported.
-MODULES = ("elastic", "restitution", "oblique", "paper_linear", "sliding", "rolling", "spin",
-           "column")
-
-for _module in MODULES:
-    importlib.import_module(f"{__name__}.{_module}")
+from slitflow.verify.suite.base import BENCHMARKS, MODULES, Benchmark, Result, register
 
 __all__ = ["BENCHMARKS", "MODULES", "Benchmark", "Result", "register"]

@@ -18,22 +18,24 @@ What it reads (``docs/dump-formats.md`` has the table of LIGGGHTS' own example d
 * ``dump custom`` and ``dump atom``, columns in any order, a trailing space on every line, a
   column listed twice (the first is kept; the reader says so once, in :attr:`DumpReader.notes`),
   ``f_name[1]``/``c_name`` columns, scaled and unwrapped coordinates (``xs``, ``xu``, ``xsu``:
-  ``x y z`` are added, see :mod:`slitflow.io.columns`), zero-atom frames and counts that change;
+  ``x y z`` are added, see :mod:`slitflow.io.dump.columns`), zero-atom frames and counts that
+  change;
 * one file per frame or all frames in one file, gzip-compressed (``.gz``) or not;
 * one file per MPI rank and step (the ``%`` of a dump line): frames of the same step in files
   whose names differ only in the rank are merged into one;
-* ``dump custom/vtk``, ``mesh/vtk``, ``mesh/gran/VTK`` and ``mesh/stl`` files
-  (:mod:`slitflow.io.vtk_legacy`).
+* ``dump custom/vtk``, ``mesh/vtk``, ``mesh/gran/VTK`` and ``mesh/stl`` files, and any other
+  format registered as one frame per file (:mod:`slitflow.io.formats`; the file's first bytes
+  say which, :func:`slitflow.io.formats.sniff`).
 
 Why it is built this way
 ------------------------
 * **Bounded memory.** Text files are memory-mapped and consumed pages handed back to the kernel
-  (:mod:`slitflow.io.scanner`); only the frames being parsed are held
+  (:mod:`slitflow.io.dump.scanner`); only the frames being parsed are held
   (``tests/test_io_dump.py::test_memory_stays_bounded``).
 * **Speed.** Header lines are handled in Python (a few per frame); the numeric block of a frame
   -- nearly all bytes of the file -- is parsed on a small thread pool (big frames in pieces of
   4 MB, small frames batched into ~1 MB jobs) by a compiled kernel or pandas
-  (:mod:`slitflow.io.blocks`). Whole-file figures: ``benchmarks/bench_dump_parser.py``.
+  (:mod:`slitflow.io.dump.blocks`). Whole-file figures: ``benchmarks/bench_dump_parser.py``.
 * **Corrupt files.** Frames before a broken one are always yielded first. With
   ``on_error="raise"`` the error is then raised; with ``"warn"``/``"ignore"`` it is recorded in
   :attr:`DumpReader.errors` (file, line, reason), the reader skips to the next
@@ -53,13 +55,13 @@ from typing import Literal
 
 import numpy as np
 
-from slitflow.io.blocks import int_indices, parse_batch, parse_part, split_block
-from slitflow.io.columns import dedupe, positions
+from slitflow.io.dump.blocks import int_indices, parse_batch, parse_part, split_block
+from slitflow.io.dump.columns import dedupe, positions
+from slitflow.io.dump.paths import rank_siblings, resolve_dump_paths
+from slitflow.io.dump.scanner import FileScanner, open_raw, read_header
 from slitflow.io.errors import DumpFormatError
+from slitflow.io.formats import Format, sniff
 from slitflow.io.frame import INT_COLUMNS, Frame
-from slitflow.io.paths import detect_format, rank_siblings, resolve_dump_paths
-from slitflow.io.scanner import FileScanner, open_raw, read_header
-from slitflow.io.vtk_legacy import read_stl_frame, read_vtk_frame
 
 __all__ = [
     "Frame",
@@ -75,7 +77,7 @@ OnError = Literal["raise", "warn", "ignore"]
 _CHUNK = 16 << 20  # bytes read at a time
 _PART = 4 << 20  # numeric block piece handed to one worker
 _RELEASE = 32 << 20  # give consumed mmap pages back every this many bytes
-#: Use the compiled kernel of :mod:`slitflow.io.numkernel` when it is installed (else pandas).
+#: Use the compiled kernel of :mod:`slitflow.io.dump.numkernel` when it is installed (else pandas).
 USE_C_KERNEL = True
 _BATCH = 1 << 20  # small frames are parsed together in jobs of about this size
 _MAX_BATCH = 256
@@ -326,9 +328,9 @@ class DumpReader:
             yield _Pending(meta={}, names=[], error=DumpFormatError(
                 path, None, f"cannot read: {exc.strerror or exc}")), b"", 0
             return
-        kind = detect_format(head)
-        if kind in ("vtk", "stl"):
-            yield self._whole(path, kind), b"", 0
+        fmt = sniff(head)
+        if fmt is not None and fmt.one_frame_per_file:
+            yield self._whole(path, fmt), b"", 0
             return
         sc = FileScanner(path, self.chunk_size, self.use_mmap, _RELEASE)
         try:
@@ -353,11 +355,11 @@ class DumpReader:
         finally:
             sc.close()
 
-    def _whole(self, path: Path, kind: str) -> _Pending:
+    def _whole(self, path: Path, fmt: Format) -> _Pending:
         """A VTK or STL file: one frame, read whole (they are small: one frame each)."""
         try:
             if path.stat().st_size > _MAX_WHOLE:
-                raise DumpFormatError(path, None, f"{kind} file larger than "
+                raise DumpFormatError(path, None, f"{fmt.name} file larger than "
                                       f"{_MAX_WHOLE >> 20} MB; not read")
             f, _gz = open_raw(path)
             try:
@@ -367,7 +369,7 @@ class DumpReader:
             why = getattr(f, "error", None)
             if why:
                 raise DumpFormatError(path, None, why)
-            fr = (read_vtk_frame if kind == "vtk" else read_stl_frame)(path, text)
+            fr = fmt.read_frame(path, text)
         except DumpFormatError as err:
             return _Pending(meta={}, names=[], error=err)
         except OSError as exc:

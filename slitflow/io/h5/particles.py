@@ -15,7 +15,7 @@ import h5py
 import numpy as np
 
 from slitflow.io.errors import DumpFormatError
-from slitflow.io.h5_layout import CHUNK_ROWS, FLUSH_ROWS, dataset_plan
+from slitflow.io.h5.layout import CHUNK_ROWS, FLUSH_ROWS, dataset_plan
 
 __all__ = ["ParticleSink", "RowCache", "copy_frames", "column_order"]
 

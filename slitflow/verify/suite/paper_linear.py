@@ -8,10 +8,10 @@ from dataclasses import replace
 
 from slitflow import physics
 from slitflow.verify import analysis
-from slitflow.verify.benchmarks.base import Benchmark, Result, register
-from slitflow.verify.benchmarks.setups import PAPER, impact_scenario
 from slitflow.verify.compare import Row
 from slitflow.verify.scenario import Scenario
+from slitflow.verify.suite.base import Benchmark, Result, register
+from slitflow.verify.suite.setups import PAPER, impact_scenario
 
 
 def build_paper_linear(full: bool) -> list[Scenario]:

@@ -1,7 +1,7 @@
 """The compiled number kernel for the numeric blocks of a dump, when it was built at install.
 
 Why a compiled kernel: pandas' tokenizer first splits the fields into NUL-terminated strings and
-then converts them; the kernel (``slitflow/io/_numkernel.c``) does both in one pass over the
+then converts them; the kernel (``slitflow/io/dump/_numkernel.c``) does both in one pass over the
 bytes and releases the GIL, so the reader's thread pool scales. ``benchmarks/bench_dump_parser.py``
 times it against the pandas path on a LIGGGHTS-written dump.
 
@@ -9,7 +9,7 @@ Why it is built at install time and never at run time: a cluster node may have n
 read-only home, many array tasks would compile at once, and loading a shared library from a
 user-writable cache is a hazard. ``setup.py`` declares it as an *optional* extension, so an
 install without a C compiler still works; then :func:`available` is false and
-:mod:`slitflow.io.blocks` uses pandas, with the same numbers (the tests run both).
+:mod:`slitflow.io.dump.blocks` uses pandas, with the same numbers (the tests run both).
 ``SLITFLOW_CPARSER=0`` in the environment selects the pandas path as well.
 
 Exactness: every number the kernel returns is the correctly rounded double of its text, or the
@@ -23,7 +23,7 @@ import os
 import numpy as np
 
 try:
-    from slitflow.io import _numkernel
+    from slitflow.io.dump import _numkernel
 except ImportError:  # installed without a C compiler, or run from a source tree not built
     _numkernel = None
 
@@ -42,7 +42,7 @@ def parse(block: bytes, nrows: int, ncols: int) -> tuple[list[np.ndarray] | None
     numbers and a newline (``nrows + 1`` if the block holds more lines than declared).
     """
     if _numkernel is None:
-        raise RuntimeError("slitflow.io._numkernel is not built (see setup.py)")
+        raise RuntimeError("slitflow.io.dump._numkernel is not built (see setup.py)")
     out = np.empty((ncols, nrows))
     bad = _numkernel.parse_block(block, nrows, ncols, out) if nrows else 0
     if bad:

@@ -2,7 +2,7 @@
 
 The new file is written next to the old one and moved into place by :mod:`slitflow.atomic`, so a
 reader never sees half a file; frames of unchanged sources are copied from the old file
-(:mod:`slitflow.io.h5_sources`). Layout: ``docs/hdf5-layout.md``.
+(:mod:`slitflow.io.h5.sources`). Layout: ``docs/hdf5-layout.md``.
 """
 
 from __future__ import annotations
@@ -22,9 +22,9 @@ from slitflow.atomic import atomic_write
 from slitflow.folders import CASE_FILES, CaseFolder, read_json_object
 from slitflow.io.dump import Frame, iter_frames, resolve_dump_paths
 from slitflow.io.errors import DumpFormatError
-from slitflow.io.h5_layout import FORMAT, VERSION
-from slitflow.io.h5_particles import ParticleSink, RowCache, copy_frames
-from slitflow.io.h5_sources import old_sources, rank_groups, stat
+from slitflow.io.h5.layout import FORMAT, VERSION
+from slitflow.io.h5.particles import ParticleSink, RowCache, copy_frames
+from slitflow.io.h5.sources import old_sources, rank_groups, stat
 from slitflow.io.series import read_passed, read_series
 
 __all__ = ["H5Summary", "write_case_h5", "write_dump_h5", "flatten_params"]

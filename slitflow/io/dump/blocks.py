@@ -1,7 +1,7 @@
 """Parsing the numeric block of a text-dump frame (the atom lines), fast and exactly.
 
 Nearly all bytes of a dump are atom lines, so this is where the time goes. The block is handed
-to the compiled kernel of :mod:`slitflow.io.numkernel` (or, if it was not built at install,
+to the compiled kernel of :mod:`slitflow.io.dump.numkernel` (or, if it was not built at install,
 pandas' C tokenizer); the fast result is trusted only if rows and separators match what the
 header promises, otherwise a line-by-line parser either reads the block correctly or names the
 bad line in a :class:`~slitflow.io.errors.DumpFormatError`.
@@ -14,7 +14,7 @@ import io
 import numpy as np
 import pandas as pd
 
-from slitflow.io import numkernel
+from slitflow.io.dump import numkernel
 from slitflow.io.errors import DumpFormatError
 
 __all__ = ["parse_part", "parse_batch", "split_block", "int_indices", "show"]

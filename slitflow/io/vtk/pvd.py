@@ -38,7 +38,7 @@ import numpy as np
 
 from slitflow.atomic import atomic_write_bytes, move_staged
 from slitflow.folders import CASE_FILES
-from slitflow.io.dump import Frame
+from slitflow.io.frame import Frame
 
 __all__ = ["PvdSummary", "write_vtp", "write_pvd", "stl_to_vtp", "write_case_pvd"]
 

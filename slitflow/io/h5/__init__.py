@@ -16,17 +16,19 @@ The layout is documented in ``docs/hdf5-layout.md``; in short::
     /frames/source    int32   (F)      index into /sources of the file the frame came from
     /sources/path, size, mtime_ns, errors   one row per dump file (for incremental updates)
 
-The code: :mod:`slitflow.io.h5_write` (the writer, incremental and atomic),
-:mod:`slitflow.io.h5_sources` (what changed since the last file), :mod:`slitflow.io.h5_particles`
-(the ``/particles`` datasets), :mod:`slitflow.io.h5_read` (the readers) and
-:mod:`slitflow.io.h5_layout` (names shared by all of them).
+The code: :mod:`~slitflow.io.h5.write` (the writer, incremental and atomic),
+:mod:`~slitflow.io.h5.sources` (what changed since the last file),
+:mod:`~slitflow.io.h5.particles` (the ``/particles`` datasets), :mod:`~slitflow.io.h5.read`
+(the readers), :mod:`~slitflow.io.h5.layout` (names shared by all of them),
+:mod:`~slitflow.io.h5.format` (the registered format ``h5``) and
+:mod:`~slitflow.io.h5.metrics` (a study's ``metrics.h5``, a file of another layout).
 """
 
 from __future__ import annotations
 
-from slitflow.io.h5_layout import FORMAT, VERSION
-from slitflow.io.h5_read import iter_h5_frames, read_h5_table
-from slitflow.io.h5_write import H5Summary, flatten_params, write_case_h5, write_dump_h5
+from slitflow.io.h5.layout import FORMAT, VERSION
+from slitflow.io.h5.read import iter_h5_frames, read_h5_table
+from slitflow.io.h5.write import H5Summary, flatten_params, write_case_h5, write_dump_h5
 
 __all__ = [
     "FORMAT",

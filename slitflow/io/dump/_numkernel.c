@@ -1,7 +1,7 @@
-/* slitflow.io._numkernel: the numeric block of a text dump (the atom lines) into doubles.
+/* slitflow.io.dump._numkernel: the numeric block of a text dump (the atom lines) into doubles.
  *
  * Built when slitflow is installed (setup.py, optional: without a C compiler the install
- * succeeds and slitflow.io.blocks uses pandas). One pass over the bytes both splits and converts,
+ * succeeds and slitflow.io.dump.blocks uses pandas). One pass over the bytes both splits and converts,
  * which pandas' tokenizer does in two; the GIL is released, so the reader's threads scale.
  *
  * Exactness: every number is the correctly rounded double of its text. The fast path is

@@ -9,10 +9,10 @@ import numpy as np
 from slitflow import physics
 from slitflow.prepare.contact import ContactInput
 from slitflow.verify import analysis
-from slitflow.verify.benchmarks.base import Benchmark, Result, register
-from slitflow.verify.benchmarks.setups import hertz_input, impact_scenario
 from slitflow.verify.compare import Row
 from slitflow.verify.scenario import Scenario
+from slitflow.verify.suite.base import Benchmark, Result, register
+from slitflow.verify.suite.setups import hertz_input, impact_scenario
 
 
 def _hertz_theory(c: ContactInput, pair: bool, speed: float):

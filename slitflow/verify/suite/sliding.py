@@ -8,10 +8,10 @@ import math
 from dataclasses import replace
 
 from slitflow.verify import analysis
-from slitflow.verify.benchmarks.base import Benchmark, Result, register
-from slitflow.verify.benchmarks.setups import PAPER, G, plane_scenario, resting_atom
 from slitflow.verify.compare import Row
 from slitflow.verify.scenario import Scenario, run_kernel
+from slitflow.verify.suite.base import Benchmark, Result, register
+from slitflow.verify.suite.setups import PAPER, G, plane_scenario, resting_atom
 
 
 def build_sliding(full: bool) -> list[Scenario]:

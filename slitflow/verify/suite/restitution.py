@@ -10,10 +10,10 @@ from dataclasses import replace
 from slitflow import physics
 from slitflow.prepare.contact import ContactInput
 from slitflow.verify import analysis, theory
-from slitflow.verify.benchmarks.base import Benchmark, Result, register
-from slitflow.verify.benchmarks.setups import PAPER, impact_scenario, wall_contact_time
 from slitflow.verify.compare import Row
 from slitflow.verify.scenario import Scenario
+from slitflow.verify.suite.base import Benchmark, Result, register
+from slitflow.verify.suite.setups import PAPER, impact_scenario, wall_contact_time
 
 
 def _damped_input(model: str, e: float, limit: bool) -> ContactInput:

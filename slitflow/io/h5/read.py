@@ -9,7 +9,7 @@ import h5py
 import pandas as pd
 
 from slitflow.io.frame import Frame
-from slitflow.io.h5_particles import RowCache
+from slitflow.io.h5.particles import RowCache
 
 __all__ = ["iter_h5_frames", "read_h5_table"]
 
