@@ -29,7 +29,6 @@ unfinished ones charged as draining to 100 s.
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import shutil
 import subprocess
@@ -44,6 +43,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from slitflow import liggghts  # noqa: E402
+from slitflow.folders import CaseFolder  # noqa: E402
 
 SLITFLOW = [sys.executable, "-m", "slitflow.cli"]
 
@@ -105,7 +105,7 @@ def reference_runs(out: Path, args) -> dict[str, Path]:
 
 def restart_at(case: Path, t: float) -> tuple[Path, int]:
     """The first restart file of ``case`` at or after simulated time ``t``, and its step."""
-    dt = json.loads((case / "case.json").read_text())["derived"]["timestep"]
+    dt = CaseFolder(case).derived().timestep
     files = sorted((int(m.group(1)), p) for p in (case / "restart").glob("restart_*.bin")
                     if (m := re.search(r"restart_(\d+)\.bin$", p.name)))
     for step, p in files:
@@ -125,7 +125,7 @@ def window_deck(case: Path, fresh: bool, start_step: int, window: float,
     """The setting's deck run for ``window`` simulated seconds from ``start_step`` of the
     reference, halt off; written as ``in.window`` into the setting's case folder."""
     deck = (case / ("in.slitflow" if fresh else "in.resume")).read_text()
-    dt = json.loads((case / "case.json").read_text())["derived"]["timestep"]
+    dt = CaseFolder(case).derived().timestep
     end = start_step + int(round(window / dt))
     deck = re.sub(r"^variable end_step\s+equal \S+", f"variable end_step     equal {end}",
                   deck, flags=re.M)
@@ -152,8 +152,8 @@ def run_pair(case: Path, restart: Path | None) -> dict:
     return a
 
 
-def run_window(case: Path, restart: Path | None, np: int) -> dict:
-    if np < 0:
+def run_window(case: Path, restart: Path | None, ranks: int) -> dict:
+    if ranks < 0:
         return run_pair(case, restart)
     for d in ("post", "restart"):
         shutil.rmtree(case / d, ignore_errors=True)
@@ -161,11 +161,11 @@ def run_window(case: Path, restart: Path | None, np: int) -> dict:
     variables = {"passed_mass0": 0, "passed_count0": 0, "quiet0": 0}
     if restart is not None:
         variables["restart_file"] = str(restart.resolve())
-    if np > 1:
-        variables["py"] = np
+    if ranks > 1:
+        variables["py"] = ranks
     t = time.perf_counter()
     try:
-        liggghts.run("in.window", case, log="log.window", variables=variables, np=np,
+        liggghts.run("in.window", case, log="log.window", variables=variables, ranks=ranks,
                      output="out.window")
     except liggghts.LiggghtsError as exc:
         raise SystemExit(str(exc)) from None
@@ -219,7 +219,7 @@ def main(argv=None) -> int:
     for rep in range(args.repeat):
         for phase, (restart, step, ref) in phases.items():
             key = "sr6" if ref == refs["sr6"] else "sr3"
-            ref_dt = json.loads((ref / "case.json").read_text())["derived"]["timestep"]
+            ref_dt = CaseFolder(ref).derived().timestep
             for n in names:
                 case = cases[(n, key)]
                 # LIGGGHTS keeps the restart file's step count (reset_timestep is refused

@@ -46,27 +46,28 @@ def available() -> bool:
 
 
 def command(deck: str, log: str, variables: dict[str, str] | None = None,
-            np: int = 1, mpirun_args: tuple[str, ...] = ()) -> list[str]:
-    """The argument vector that runs ``deck`` (relative to the case folder)."""
+            ranks: int = 1, mpirun_args: tuple[str, ...] = ()) -> list[str]:
+    """The argument vector that runs ``deck`` (relative to the case folder) on ``ranks`` MPI
+    ranks (``mpirun -np``; 1 runs LIGGGHTS directly)."""
     exe = binary()
     if exe is None:
         raise FileNotFoundError("liggghts not found: install the Debian package 'liggghts'")
     cmd = [exe, "-in", deck, "-log", log, "-echo", "none"]
     for k, v in (variables or {}).items():
         cmd += ["-var", k, str(v)]
-    if np > 1:
+    if ranks > 1:
         mpirun = shutil.which("mpirun")
         if mpirun is None:
             raise FileNotFoundError("mpirun not found: install the Debian package openmpi-bin")
         extra = ["--allow-run-as-root"] if os.geteuid() == 0 else []
-        cmd = [mpirun, *extra, "--bind-to", "none", "--oversubscribe", "-np", str(np),
+        cmd = [mpirun, *extra, "--bind-to", "none", "--oversubscribe", "-np", str(ranks),
                *mpirun_args, *cmd]
     stdbuf = shutil.which("stdbuf")
     return [stdbuf, "-o0", "-e0", *cmd] if stdbuf else cmd
 
 
 def run(deck: str, cwd: str | os.PathLike, log: str = "log.liggghts",
-        variables: dict[str, str] | None = None, np: int = 1, timeout: float | None = None,
+        variables: dict[str, str] | None = None, ranks: int = 1, timeout: float | None = None,
         output: str = "out.txt") -> str:
     """Run ``deck`` in ``cwd`` to its end and return everything LIGGGHTS printed.
 
@@ -78,7 +79,7 @@ def run(deck: str, cwd: str | os.PathLike, log: str = "log.liggghts",
     cwd = Path(cwd)
     where = f"LIGGGHTS on {deck} in {cwd}"
     try:
-        cmd = command(deck, log, variables, np=np)
+        cmd = command(deck, log, variables, ranks=ranks)
     except FileNotFoundError as exc:
         raise LiggghtsError(f"{where}: {exc} (or set ${BINARY_ENV})") from None
     out_path = cwd / output

@@ -113,7 +113,7 @@ def run_deck(rel: str, tmp: Path, how: str = "") -> tuple[Path, str]:
     for f in (work / "post").iterdir():
         if f.is_file():
             f.unlink()
-    cmd = liggghts.command(src.name, "log.lammps", np=2 if how == "mpi2" else 1)
+    cmd = liggghts.command(src.name, "log.lammps", ranks=2 if how == "mpi2" else 1)
     res = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=120,
                          stdin=subprocess.DEVNULL)
     err = next((ln for ln in res.stdout.splitlines() if ln.startswith("ERROR")), "")

@@ -268,7 +268,7 @@ def test_job_script_is_valid_bash_and_keeps_values_on_their_line(tmp_path):
     study = tmp_path / "study"
     study.mkdir()
     cases = [{"id": "a"}, {"id": "b", "dir": "b"}]
-    script = render_script(study, 3, cases, partition="debug", time="10", np=2,
+    script = render_script(study, 3, cases, partition="debug", time="10", ranks=2,
                            max_parallel=1, sbatch_args=["--mem=1G"], case_timeout=30,
                            python="/opt/my env/bin/python")
     res = subprocess.run(["bash", "-n"], input=script, capture_output=True, text=True)

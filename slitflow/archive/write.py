@@ -44,6 +44,7 @@ from slitflow.folders import (
     STUDY_FILES,
     CaseFolder,
     FolderError,
+    StudyFolder,
     load_manifest,
     read_json_object,
 )
@@ -212,7 +213,7 @@ def _archive(study_dir: Path, study: dict, out: Path, cfg: MetricsConfig, precis
             continue
         if progress:
             progress(cid)
-        case_dir = study_dir / entry.get("dir", cid)
+        case_dir = StudyFolder(study_dir).folder(entry).path
         target = case_file(out, cid)
         try:
             old = read_attrs(target) if target.exists() else None

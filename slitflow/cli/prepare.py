@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from slitflow.errors import SlitflowError
+from slitflow.folders.derived import Derived
 from slitflow.study.load import list_presets, load_study
 from slitflow.study.toml_out import study_to_toml
 
@@ -53,9 +54,9 @@ def run(args: argparse.Namespace) -> int:
         c = cf.manifest["case"]
         state = ("unchanged" if cf.case_id in result.unchanged else
                  "replaced" if cf.case_id in result.replaced else verb)
-        d = cf.manifest["derived"]
+        d = Derived.of(cf.manifest)
         print(f"  {cf.case_id:24s} theta={c['slope']:<5g} S={c['slit_width']:<7.4g}m "
-              f"dt={d['timestep']:.3g}s steps={d['steps']['end']:<8d} {state}")
+              f"dt={d.timestep:.3g}s steps={d.steps.end:<8d} {state}")
     if args.check and not args.dry_run:
         from slitflow.prepare.check import check_case
 

@@ -40,14 +40,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def _sources(target: Path, only: list[str], notes: list[str]):
     from slitflow.archive.layout import is_archive
-    from slitflow.folders import load_manifest
+    from slitflow.folders import StudyFolder, load_manifest
     from slitflow.render.sources import folder_source
     from slitflow.render.study import study_sources
 
     if (target / "case.json").is_file() and not (target / "study.json").is_file():
         return [folder_source(target)], False
-    study = load_manifest(target)  # one-line error when this is neither
-    cases = [(c["id"], c.get("dir", c["id"])) for c in study["cases"]]
+    load_manifest(target)  # one-line error when this is neither
+    cases = list(StudyFolder(target).case_dir_names().items())
     if only:
         unknown = sorted(set(only) - {c for c, _ in cases})
         if unknown:

@@ -19,7 +19,8 @@ def add_parser(sub) -> None:
     p.add_argument("study_dir", type=Path, help="study folder written by `slitflow prepare`")
     p.add_argument("--jobs", "-j", type=int, default=None,
                    help="cases at a time (default: cores / --np)")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks per case (default 1)")
+    p.add_argument("--np", dest="ranks", type=int, default=1,
+                   help="MPI ranks per case (default 1)")
     p.add_argument("--case", action="append", metavar="ID", help="run only this case (repeat)")
     p.add_argument("--filter", action="append", metavar="KEY=VALUE",
                    help="run only cases with this parameter, e.g. theta=30, Sr=6, closed=true")
@@ -55,7 +56,7 @@ def add_parser(sub) -> None:
     rc = sub.add_parser("run-case", help=argparse.SUPPRESS,
                         description="Run or resume one case folder (used by batch backends).")
     rc.add_argument("case_dir", type=Path, help="case folder (holds case.json)")
-    rc.add_argument("--np", type=int, default=1, help="MPI ranks (default 1)")
+    rc.add_argument("--np", dest="ranks", type=int, default=1, help="MPI ranks (default 1)")
     rc.add_argument("--timeout", type=float, default=None, help="wall-time limit [s]")
     rc.add_argument("--fresh", action="store_true", help="discard earlier output")
     rc.add_argument("--skip-done", action="store_true",
@@ -90,7 +91,7 @@ def run_case(args: argparse.Namespace) -> int:
             return 0
     stop = threading.Event()
     case_runner.install_stop_handlers(stop)
-    st = case_runner.run_case(args.case_dir, np=args.np, timeout=args.timeout, stop=stop,
+    st = case_runner.run_case(args.case_dir, ranks=args.ranks, timeout=args.timeout, stop=stop,
                               fresh=args.fresh)
     print(f"{st['id']}: {st['state']} ({st['reason']})"
           + (f": {st['error']}" if st.get("error") else ""))

@@ -16,7 +16,7 @@ import sys
 import time
 from pathlib import Path
 
-from slitflow.folders import CaseFolder, StudyFolder, load_manifest
+from slitflow.folders import CaseFolder, StudyFolder
 from slitflow.runner.progress import hms
 
 ENDED = ("done", "failed", "unknown")
@@ -75,8 +75,7 @@ def _archived_rows(root: Path) -> list[dict]:
 def rows(study_dir: Path) -> list[dict]:
     if StudyFolder(study_dir).file("archive_index").is_file():
         return _archived_rows(Path(study_dir))
-    study = load_manifest(study_dir)
-    out = [_row(Path(study_dir) / c.get("dir", c["id"]), c["id"]) for c in study["cases"]]
+    out = [_row(f.path, cid) for cid, f in StudyFolder(study_dir).folders_by_id().items()]
     from slitflow.runner import slurm
 
     overlay = slurm.status_overlay(study_dir)  # {} without a Slurm call if never submitted

@@ -16,7 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from slitflow.folders.files import FolderError, read_json_object
+from slitflow.folders.derived import Derived, check_runnable
+from slitflow.folders.files import FolderError, need, read_json_object
 
 __all__ = ["CASE_FILES", "CaseFolder", "StatusRead", "has_finished_outputs", "rerun_refusal",
            "STATES"]
@@ -50,15 +51,6 @@ CASE_FILES = {
 }
 #: The folders a run writes into.
 OUTPUT_DIRS = ("post", "restart")
-
-
-def _need(path: Path, data: dict, key: str, types: tuple[type, ...], what: str) -> object:
-    v = data.get(key)
-    if not isinstance(v, types) or isinstance(v, bool) and bool not in types:
-        names = "/".join(t.__name__ for t in types)
-        got = "missing" if key not in data else f"a {type(v).__name__}"
-        raise FolderError(path, f"{what}: field {key!r} is {got}, expected {names}")
-    return v
 
 
 @dataclass(frozen=True)
@@ -147,13 +139,14 @@ class CaseFolder:
         if not self.path.is_dir():
             raise FolderError(self.path, "case folder is missing")
         data = read_json_object(p, "case.json")
-        _need(p, data, "id", (str,), "case.json")
-        derived = _need(p, data, "derived", (dict,), "case.json")
-        _need(p, derived, "timestep", (int, float), "case.json derived")
-        steps = _need(p, derived, "steps", (dict,), "case.json derived")
-        for k in ("end", "chunk"):
-            _need(p, steps, k, (int,), "case.json derived.steps")
+        need(p, data, "id", (str,), "case.json")
+        check_runnable(p, need(p, data, "derived", (dict,), "case.json"))
         return data
+
+    def derived(self) -> Derived:
+        """What ``prepare`` derived for the case (``case.json: derived``), typed; the fields
+        the runner needs are checked as by :meth:`case_json`."""
+        return Derived.of(self.case_json())
 
     def parameters(self):
         """The case's resolved parameters as a typed :class:`slitflow.study.Case` (from

@@ -66,3 +66,14 @@ def parse_json_object(raw: bytes | str, path: str | Path, what: str = "file") ->
     if not isinstance(data, dict):
         raise FolderError(path, f"{what} holds a JSON {type(data).__name__}, not an object")
     return data
+
+
+def need(path: str | Path, data: dict, key: str, types: tuple[type, ...], what: str) -> object:
+    """``data[key]`` if it is one of ``types`` (a bool is no int unless ``bool`` is listed),
+    else :class:`FolderError` naming the file, the field and what was expected."""
+    v = data.get(key)
+    if not isinstance(v, types) or isinstance(v, bool) and bool not in types:
+        names = "/".join(t.__name__ for t in types)
+        got = "missing" if key not in data else f"a {type(v).__name__}"
+        raise FolderError(path, f"{what}: field {key!r} is {got}, expected {names}")
+    return v

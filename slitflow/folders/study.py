@@ -9,6 +9,7 @@ command meets a case entry without an ``id`` later).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 from slitflow.errors import SlitflowError
@@ -32,6 +33,12 @@ STUDY_FILES = {
 }
 
 
+def _dir_of(entry: Mapping) -> str:
+    """The folder of a ``study.json`` case entry, relative to the study: its ``dir``, else its
+    ``id`` (the one place that rule is written)."""
+    return entry.get("dir", entry["id"])
+
+
 def load_manifest(study_dir: str | Path) -> dict:
     """The parsed ``study.json`` of a study folder; :class:`SlitflowError` if there is none."""
     path = Path(study_dir) / STUDY_FILES["study_json"]
@@ -52,7 +59,7 @@ def load_manifest(study_dir: str | Path) -> dict:
         if not isinstance(c, dict) or not isinstance(c.get("id"), str) or not c["id"]:
             raise SlitflowError(f"{path}: study.json: case {k + 1} has no 'id' string; "
                                 f"run `slitflow prepare` again to rewrite it")
-        d = c.get("dir", c["id"])
+        d = _dir_of(c)
         if not isinstance(d, str) or not d or Path(d).is_absolute() or ".." in Path(d).parts:
             raise SlitflowError(f"{path}: study.json: case {c['id']!r}: 'dir' must be a folder "
                                 f"name inside the study, not {d!r}")
@@ -102,8 +109,22 @@ class StudyFolder:
         """The folder of case ``case_id`` (its ``dir`` in ``study.json``, else its id)."""
         for c in self.manifest["cases"]:
             if c["id"] == case_id:
-                return CaseFolder(self.path / c.get("dir", case_id))
+                return self.folder(c)
         raise SlitflowError(f"{self.path}: no case {case_id!r} in study.json")
 
     def cases(self) -> list[CaseFolder]:
-        return [CaseFolder(self.path / c.get("dir", c["id"])) for c in self.manifest["cases"]]
+        """A :class:`CaseFolder` per case of ``study.json``, in its order."""
+        return [self.folder(c) for c in self.manifest["cases"]]
+
+    def folder(self, entry: Mapping) -> CaseFolder:
+        """The folder of a case entry of ``study.json`` (a mapping with ``id`` and perhaps
+        ``dir``), whether or not the study lists it."""
+        return CaseFolder(self.path / _dir_of(entry))
+
+    def folders_by_id(self) -> dict[str, CaseFolder]:
+        """Case id -> :class:`CaseFolder`, in ``study.json`` order."""
+        return {c["id"]: self.folder(c) for c in self.manifest["cases"]}
+
+    def case_dir_names(self) -> dict[str, str]:
+        """Case id -> its folder's path relative to the study, in ``study.json`` order."""
+        return {c["id"]: _dir_of(c) for c in self.manifest["cases"]}

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from slitflow.folders import Derived
 from slitflow.metrics import core, design
 from slitflow.metrics.classes import class_rows
 from slitflow.metrics.config import DEFAULT, MetricsConfig
@@ -138,13 +139,13 @@ def _approach(t: CaseTables, s: pd.DataFrame, t0: float,
 def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResult:
     """Stage (b): one case's metrics row; a case that is not done comes back ``ok=False``."""
     cj = t.case_json
-    c, d = cj["case"], cj["derived"]
+    c, d = cj["case"], Derived.of(cj)
     row = blank_row(c["id"])
     row.update(slope=c["slope"], slit_width=c["slit_width"], slit_over_r=c["slit_over_r"],
                **barrier_layout(cj), closed=bool(c["closed"]),
                replicate=c.get("replicate", 1), seed=c.get("seed"),
                model=c.get("model"), rolling=c.get("rolling"),
-               released_mass=d["released_mass"], state=t.state, reason=t.reason)
+               released_mass=d.released_mass, state=t.state, reason=t.reason)
     d50, d_max = reference_sizes(cj)
     row.update(S_over_D50=float(c["slit_width"]) / d50, S_over_Dmax=float(c["slit_width"]) / d_max)
     flags = list(t.flags)
@@ -164,11 +165,11 @@ def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResu
     fm = core.force_metrics(tt, s["fx"], s["fy"], s["fz"], s["mx"], s["my"], cfg)
     f_avg, m_avg = core.averaged_peaks(s["fx_avg"] if "fx_avg" in s else None,
                                        s["my_avg"] if "my_avg" in s else None)
-    released = float(d["released_mass"])
-    grain_mass = float(d["grain_mass"])
+    released = float(d.released_mass)
+    grain_mass = float(d.grain_mass)
     # "one grain" of a mass balance: with a distribution the largest, from the dump's masses
     largest = grain_mass
-    if d.get("grading") and t.final is not None and "mass" in t.final.columns:
+    if d.grading is not None and t.final is not None and "mass" in t.final.columns:
         largest = max(grain_mass, float(np.max(t.final.columns["mass"], initial=0.0)))
     pm = s["passed_mass"].to_numpy(float)
     s = s.assign(fx_ma=core.moving_average(tt, s["fx"].to_numpy(float), cfg.ma_window),

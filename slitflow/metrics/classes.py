@@ -26,6 +26,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from slitflow.folders import Derived
 from slitflow.metrics.openings import passed_masses
 from slitflow.metrics.tables import bed_lift, case_geometry
 
@@ -48,10 +49,10 @@ def class_rows(cj: dict, passed, final) -> list[dict]:
     """One dict per size class (:data:`KEYS`) of a graded case; [] for one grain size.
     ``passed`` is the passed-grain table (or None: nothing recorded, passed 0), ``final`` the
     last frame (:class:`~slitflow.metrics.tables.FinalFrame`, or None: deposit NaN)."""
-    classes = (cj["derived"].get("grading") or {}).get("classes") or []
+    classes = Derived.of(cj).size_classes
     if not classes:
         return []
-    diam = np.array([float(c["diameter"]) for c in classes])
+    diam = np.array([float(c.diameter) for c in classes])
     k = len(diam)
     n_passed, m_passed = np.zeros(k), np.zeros(k)
     if passed is not None and len(passed):
@@ -73,10 +74,10 @@ def class_rows(cj: dict, passed, final) -> list[dict]:
     rows = []
     for j, c in enumerate(classes):
         h = heights[j]
-        released = float(c["mass"])
+        released = float(c.mass)
         rows.append({
-            "size_class": int(c.get("type", j + 1)), "diameter": float(diam[j]),
-            "released_count": int(c["count"]), "released_mass": released,
+            "size_class": int(c.type if c.type is not None else j + 1), "diameter": float(diam[j]),
+            "released_count": int(c.count), "released_mass": released,
             "passed_count": int(n_passed[j]), "passed_mass": float(m_passed[j]),
             "pct_passed": 100.0 * float(m_passed[j]) / released if released > 0 else math.nan,
             "deposit_count": math.nan if h is None else int(h.size),

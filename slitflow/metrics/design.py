@@ -23,8 +23,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from slitflow.metrics.core import G
+from slitflow.folders import Derived
 from slitflow.metrics.tables import above_bed, bed_lift, grain_types, reference_sizes
+from slitflow.physics import GRAVITY as G
 from slitflow.study.derive import APPROACH_GAUGE_HALF_LENGTH_D
 
 #: Band upstream of the barrier's upstream face whose grains give the deposit height h_d, in
@@ -181,11 +182,10 @@ def mean_grain_volume(cj: dict, final_radius=None) -> tuple[float, str | None]:
     """(V, note): pi D^3 / 6 for equal grains; when the last frame's radii differ (graded
     grains) the mean volume released_mass / (rho_s count), with a note saying so."""
     p = cj["parameters"]["particles"]
-    d = cj["derived"]
     rho = float(p["density"])
     if final_radius is not None and len(final_radius) \
             and np.ptp(np.asarray(final_radius, float)) > 0:
-        return float(d["released_mass"]) / (rho * int(p["count"])), \
+        return float(Derived.of(cj).released_mass) / (rho * int(p["count"])), \
             "graded grains: phi from the mean grain volume released_mass / (rho_s count)"
     return math.pi * float(p["diameter"]) ** 3 / 6.0, None
 
@@ -196,7 +196,7 @@ def design_numbers(tables, row: dict) -> DesignNumbers:
     """
     cj = tables.case_json
     p, geo = cj["parameters"]["particles"], cj["parameters"]["geometry"]
-    b = cj["derived"]["barrier"]
+    b = Derived.of(cj).barrier
     rho_s, diameter = float(p["density"]), reference_sizes(cj)[0]
     width, slope = float(geo["width"]), float(cj["case"]["slope"])
     out = DesignNumbers()
@@ -227,7 +227,7 @@ def design_numbers(tables, row: dict) -> DesignNumbers:
         keep = c["type"] <= grain_types(cj) if "type" in c else np.ones(len(c["x"]), bool)
         out.deposit_height, out.phi_deposit = deposit_height(
             c["x"][keep], c["y"][keep], c["z"][keep], c["radius"][keep],
-            barrier_x=float(b["x"]), width=width, diameter=diameter, floor=bed_lift(cj))
+            barrier_x=float(b.x), width=width, diameter=diameter, floor=bed_lift(cj))
         if out.deposit_height == 0:
             out.flags.append("no deposit at the barrier in the last frame: kappa NaN")
     out.kappa = hydrostatic_coefficient(float(row["F_st_N"]), out.rho_bulk, slope,

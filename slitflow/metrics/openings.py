@@ -28,6 +28,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from slitflow import physics
+from slitflow.folders import Derived
 from slitflow.metrics import core
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.tables import case_geometry, grain_types
@@ -36,7 +37,7 @@ from slitflow.metrics.tables import case_geometry, grain_types
 def openings_of(cj: dict) -> list[tuple[float, float, float, float]]:
     """The declared openings (y_low, y_high, z_low, z_high) [m] of a case; [] for a slit or a
     closed barrier."""
-    return [tuple(float(v) for v in o) for o in cj["derived"]["barrier"].get("openings") or []]
+    return [tuple(float(v) for v in o) for o in Derived.of(cj).barrier.openings]
 
 
 def assign(y, z, openings: Sequence[Sequence[float]]) -> np.ndarray:
@@ -63,9 +64,10 @@ def passed_masses(cj: dict, diameter) -> np.ndarray:
     one grain size (exact for d = D), and the sphere of diameter d at ``particles.density``
     for a distribution (whose ``grain_mass`` is the D50 sphere's)."""
     d = np.asarray(diameter, float)
-    if cj["derived"].get("grading"):
+    derived = Derived.of(cj)
+    if derived.grading is not None:
         return physics.sphere_mass(d, float(cj["parameters"]["particles"]["density"]))
-    return float(cj["derived"]["grain_mass"]) * (d / case_geometry(cj)[1]) ** 3
+    return float(derived.grain_mass) * (d / case_geometry(cj)[1]) ** 3
 
 
 def arch_by_opening(columns: dict, geom: core.SlitGeometry,

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from slitflow.folders import load_manifest
+from slitflow.folders import StudyFolder, load_manifest
 from slitflow.metrics import core
 from slitflow.metrics.case import COLUMNS, CaseResult, failed_result, metrics_from_tables
 from slitflow.metrics.config import DEFAULT, MetricsConfig
@@ -71,7 +71,7 @@ def table_source(study_dir: Path, cfg: MetricsConfig):
         return ArchiveReader(study_dir, cfg).load
 
     def load(entry: dict):
-        return read_case_folder(study_dir / entry.get("dir", entry["id"]), cfg)
+        return read_case_folder(StudyFolder(study_dir).folder(entry).path, cfg)
     return load
 
 

@@ -23,7 +23,7 @@ import pandas as pd
 
 from slitflow import liggghts
 from slitflow.errors import SlitflowError
-from slitflow.folders import CaseFolder, FolderError, read_json_object
+from slitflow.folders import CaseFolder, Derived, FolderError, read_json_object
 from slitflow.metrics import core
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 
@@ -33,8 +33,9 @@ TABLE_SETTINGS = ("n_intervals", "window_up_D", "window_down_D", "gauge_upstream
 
 #: case.json fields stage (b) reads; a case.json without one of them is unusable.
 REQUIRED = (("case", "id"), ("case", "slope"), ("case", "slit_width"), ("case", "slit_over_r"),
-            ("case", "closed"), ("derived", "released_mass"), ("derived", "grain_mass"),
-            ("derived", "timestep"), ("derived", "gauge_x"), ("derived", "barrier"))
+            ("case", "closed"))
+#: ... and the fields of its ``derived`` record (:class:`~slitflow.folders.Derived`).
+REQUIRED_DERIVED = ("released_mass", "grain_mass", "timestep", "gauge_x", "barrier")
 
 
 class CaseReadError(SlitflowError):
@@ -116,6 +117,10 @@ def check_case_json(cj, where: str = "case.json") -> dict:
     for a, b in REQUIRED:
         if not isinstance(cj.get(a), dict) or b not in cj[a]:
             raise CaseReadError(f"{where}: missing field {a}.{b}")
+    missing = (Derived.of(cj).missing(REQUIRED_DERIVED) if isinstance(cj.get("derived"), dict)
+               else REQUIRED_DERIVED)
+    if missing:
+        raise CaseReadError(f"{where}: missing field derived.{missing[0]}")
     return cj
 
 
@@ -153,12 +158,10 @@ def reference_sizes(cj: dict) -> tuple[float, float]:
     """(D50, D_max) [m] of a case: for a grain-size distribution (``derived.grading`` in
     case.json) the input curve's mass-median D50 and the largest size class released; for one
     diameter D both are D."""
-    gr = cj["derived"].get("grading")
-    if gr:
-        return float(gr["curve"]["d50"]), float(gr["d_max"])
-    d = cj["derived"]
-    diameter = 2.0 * float(d.get("contact", {}).get("radius", 0.0)) or \
-        float(cj["parameters"]["particles"]["diameter"])
+    d = Derived.of(cj)
+    if d.grading is not None:
+        return float(d.grading.curve_d50), float(d.grading.d_max)
+    diameter = 2.0 * float(d.contact_radius) or float(cj["parameters"]["particles"]["diameter"])
     return diameter, diameter
 
 
@@ -166,7 +169,7 @@ def bed_lift(cj: dict) -> float:
     """Height [m] of the floor the released grains flow on: the top of a rough bed's fixed
     grains (``derived.bed.lift``), 0 for the flat bed. Depths LIGGGHTS measures from z = 0
     (the approach gauge's ``max z + r``, a deposit's top) are measured from here instead."""
-    return float((cj["derived"].get("bed") or {}).get("lift", 0.0))
+    return float(Derived.of(cj).bed_lift)
 
 
 def above_bed(depth, cj: dict) -> np.ndarray:
@@ -179,18 +182,17 @@ def above_bed(depth, cj: dict) -> np.ndarray:
 
 def grain_types(cj: dict) -> int:
     """Number of grain atom types of a case (1..K; the walls are K + 1)."""
-    gr = cj["derived"].get("grading")
-    return len(gr["classes"]) if gr else 1
+    d = Derived.of(cj)
+    return len(d.size_classes) if d.grading is not None else 1
 
 
 def case_geometry(cj: dict) -> tuple[core.SlitGeometry, float]:
     """The slit volume of the case and its reference grain size: D, or D50 for a
     distribution (the lengths the metrics give in D are in D50 then)."""
-    b = cj["derived"]["barrier"]
+    b = Derived.of(cj).barrier
     diameter = reference_sizes(cj)[0]
-    geom = core.SlitGeometry(barrier_x=float(b["x"]), thickness=float(b.get("thickness", 0.0)),
-                             height=float(b["height"]), slits=b.get("slits") or [],
-                             diameter=diameter)
+    geom = core.SlitGeometry(barrier_x=float(b.x), thickness=float(b.thickness),
+                             height=float(b.height), slits=list(b.slits), diameter=diameter)
     return geom, diameter
 
 
@@ -208,10 +210,10 @@ def frame_tables(case_dir: Path, cj: dict, cfg: MetricsConfig, flags: list[str]
     from slitflow.io import iter_frames
 
     n = cfg.n_intervals
-    d = cj["derived"]
+    d = Derived.of(cj)
     geom, diameter = case_geometry(cj)
     n_types = grain_types(cj)
-    dt, gauge_x = float(d["timestep"]), float(d["gauge_x"])
+    dt, gauge_x = float(d.timestep), float(d.gauge_x)
     try:
         reader = iter_frames(str(CaseFolder(case_dir).file("dump")),
                              on_error="ignore")

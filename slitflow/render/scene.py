@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from slitflow.folders.derived import BarrierRecord, Derived
+
 __all__ = ["CaseScene", "case_scene", "grain_points", "grains_cloud"]
 
 @dataclass
@@ -48,14 +50,14 @@ class CaseScene:
         return self.barrier_x + self.barrier_thickness
 
 
-def _barrier_from_derived(b: dict):
+def _barrier_from_derived(b: BarrierRecord):
     from slitflow.prepare.barrier import Barrier, barrier_mesh
 
     barrier = Barrier(
-        x=float(b["x"]), width=float(b["width"]), height=float(b["height"]),
-        thickness=float(b.get("thickness", 0.0)), slit_width=float(b.get("slit_width", 0.0)),
-        slit_count=int(b.get("slit_count", 1)), slit_spacing=float(b.get("slit_spacing", 0.0)),
-        openings=tuple(tuple(float(v) for v in o) for o in b.get("openings") or ()))
+        x=float(b.x), width=float(b.width), height=float(b.height),
+        thickness=float(b.thickness), slit_width=float(b.slit_width),
+        slit_count=int(b.slit_count), slit_spacing=float(b.slit_spacing),
+        openings=tuple(tuple(float(v) for v in o) for o in b.openings))
     return barrier_mesh(barrier)
 
 
@@ -71,7 +73,7 @@ def case_scene(cj: dict, stl: Path | None = None) -> CaseScene:
     """The scene of a case from its case.json and, for a run folder, its barrier STL."""
     from slitflow.metrics.tables import grain_types
 
-    p, d, c = cj["parameters"], cj["derived"], cj["case"]
+    p, d, c = cj["parameters"], Derived.of(cj), cj["case"]
     g = p["geometry"]
     front = float(g.get("block_front", 0.0))
     scene = CaseScene(
@@ -80,12 +82,12 @@ def case_scene(cj: dict, stl: Path | None = None) -> CaseScene:
         barrier_thickness=float(g.get("barrier_thickness", 0.0)),
         block_back=max(0.0, front - float(g.get("block_length", front))), block_front=front,
         slope=float(c["slope"]), slit_over_r=float(c.get("slit_over_r") or 0.0),
-        closed=bool(c.get("closed")), timestep=float(d["timestep"]), n_types=grain_types(cj))
-    b = d["barrier"]
+        closed=bool(c.get("closed")), timestep=float(d.timestep), n_types=grain_types(cj))
+    b = d.barrier
     if stl is not None and stl.is_file():
         scene.barrier_points, scene.barrier_triangles = _read_stl(stl)
-    elif b.get("mesh"):
-        scene.notes.append(f"barrier not drawn: the user's mesh {Path(b['mesh']).name} is not "
+    elif b.mesh:
+        scene.notes.append(f"barrier not drawn: the user's mesh {Path(b.mesh).name} is not "
                            "in the archive")
     else:
         scene.barrier_points, scene.barrier_triangles = _barrier_from_derived(b)

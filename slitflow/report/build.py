@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from slitflow.atomic import atomic_write_text
-from slitflow.folders import load_manifest
+from slitflow.folders import StudyFolder, load_manifest
 from slitflow.io.h5.metrics import write_metrics_h5
 from slitflow.metrics.baseline import baseline_comparison
 from slitflow.metrics.case import CaseResult
@@ -284,10 +284,10 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
         notes.append("Source is an archive (docs/archive.md): per-case case.h5 and ParaView "
                      "files are not written from it; the tables and figures are.")
     else:
-        dirs = {c["id"]: c.get("dir", c["id"]) for c in load_manifest(root)["cases"]}
+        folders = StudyFolder(root).folders_by_id()
         for cid, res in results.items():
             if res.ok:
-                extra = _io_hooks(root / dirs.get(cid, cid), h5=h5, vtk=vtk)
+                extra = _io_hooks(folders[cid].path, h5=h5, vtk=vtk)
                 res.flags.extend(extra)
                 if extra:
                     i = df.index[df["case"] == cid][0]
@@ -320,8 +320,7 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
     drawing = None
     if pictures:
         from slitflow.render.report import PicturesInBackground
-        dirs = None if archive else {c["id"]: c.get("dir", c["id"])
-                                     for c in load_manifest(root)["cases"]}
+        dirs = None if archive else StudyFolder(root).case_dir_names()
         drawing = PicturesInBackground(root, df, dest, archive=archive, dirs=dirs)
     try:
         write_metrics_h5(dest / "metrics.h5", df, summary, results, cfg)

@@ -28,7 +28,7 @@ from slitflow.runner.plan import Plan, archived_cases, plan, select_cases
 class RunOptions:
     """The options of ``slitflow run``; each backend reads the ones that concern it."""
 
-    np: int = 1
+    ranks: int = 1  #: MPI ranks per case (``--np``)
     jobs: int | None = None
     case: list[str] | None = None
     filter: list[str] | None = None

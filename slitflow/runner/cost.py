@@ -34,6 +34,8 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+from slitflow.folders import Derived, StudyFolder
+
 #: grains of the Table-1 block, to which :func:`relative_work` refers
 REFERENCE_GRAINS = 7640
 #: the Table-1 deck's timestep [s] (t_c/35 of the 0.1 m grain, ``derived.timestep``)
@@ -43,11 +45,10 @@ REFERENCE_TIMESTEP = 8.159e-5
 def relative_work(case_json: Mapping) -> float:
     """Grains x steps per simulated second of a case (its ``case.json``) over the Table-1
     case's; 1.0 where the case does not say."""
-    derived = case_json.get("derived") or {}
-    grading = derived.get("grading") or {}
-    count = grading.get("count") or (case_json.get("parameters") or {}).get(
-        "particles", {}).get("count") or REFERENCE_GRAINS
-    dt = derived.get("timestep") or REFERENCE_TIMESTEP
+    derived = Derived.of(case_json)
+    count = (derived.grading.count if derived.grading is not None else None) or (
+        case_json.get("parameters") or {}).get("particles", {}).get("count") or REFERENCE_GRAINS
+    dt = derived.timestep or REFERENCE_TIMESTEP
     try:
         return float(count) / REFERENCE_GRAINS * REFERENCE_TIMESTEP / float(dt)
     except (TypeError, ValueError, ZeroDivisionError):
@@ -63,7 +64,7 @@ def with_work(cases: Iterable[Mapping], study_dir: Path) -> list[dict]:
     for c in cases:
         c = dict(c)
         try:
-            cj = json.loads((Path(study_dir) / c.get("dir", c["id"]) / "case.json").read_text())
+            cj = json.loads(StudyFolder(study_dir).folder(c).case_json_path.read_text())
             c["work"] = relative_work(cj)
         except (OSError, ValueError, KeyError, TypeError, AttributeError):
             pass

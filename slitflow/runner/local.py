@@ -20,6 +20,7 @@ from pathlib import Path
 
 from slitflow import liggghts
 from slitflow.errors import SlitflowError
+from slitflow.folders import StudyFolder
 from slitflow.runner.backend import Backend, RunOptions, register_backend
 from slitflow.runner.case_runner import run_case
 from slitflow.runner.cost import (
@@ -42,7 +43,7 @@ def cores() -> int:
         return os.cpu_count() or 1
 
 
-def run_pool(study_dir: Path, cases: list[dict], jobs: int, np: int = 1,
+def run_pool(study_dir: Path, cases: list[dict], jobs: int, ranks: int = 1,
              timeout: float | None = None, force: bool = False, progress=None,
              stop: threading.Event | None = None, on_done=None) -> list[dict]:
     """Run ``cases`` ``jobs`` at a time; returns their final statuses (in ``cases`` order).
@@ -51,11 +52,11 @@ def run_pool(study_dir: Path, cases: list[dict], jobs: int, np: int = 1,
 
     def one(c):
         if stop.is_set():
-            return read_status(Path(study_dir) / c.get("dir", c["id"])) or {
+            return read_status(StudyFolder(study_dir).folder(c).path) or {
                 "id": c["id"], "state": "pending", "reason": "interrupted"}
         if progress:
             progress({"id": c["id"], "state": "running", "step": 0})
-        st = run_case(Path(study_dir) / c.get("dir", c["id"]), np=np, timeout=timeout,
+        st = run_case(StudyFolder(study_dir).folder(c).path, ranks=ranks, timeout=timeout,
                       progress_cb=progress, stop=stop, fresh=force)
         if on_done is not None and st.get("state") == "done":
             on_done(c)
@@ -77,7 +78,7 @@ class LocalBackend(Backend):
     description = "this machine, --jobs cases at a time"
 
     def check(self, options: RunOptions) -> None:
-        if options.np < 1:
+        if options.ranks < 1:
             raise SlitflowError("--np must be at least 1")
         if options.jobs is not None and options.jobs < 1:
             raise SlitflowError("--jobs must be at least 1")
@@ -87,7 +88,7 @@ class LocalBackend(Backend):
 
     def run(self, study_dir: Path, study: dict, planned: Plan, options: RunOptions) -> int:
         todo, skipped = planned
-        jobs = options.jobs or max(1, cores() // options.np)
+        jobs = options.jobs or max(1, cores() // options.ranks)
         measured = measured_minutes(options.archive)
         todo = with_work(todo, study_dir)
         if options.order == "longest":
@@ -112,11 +113,11 @@ class LocalBackend(Backend):
                 say(f"study {name}: {len(todo)} to run, {len(skipped)} skipped "
                     f"({', '.join(sorted({s for _, s in skipped}))})"
                     if skipped else f"study {name}: {len(todo)} to run")
-                say(f"jobs {jobs}, {options.np} rank(s) per case")
+                say(f"jobs {jobs}, {options.ranks} rank(s) per case")
             on_done = (_archiver(study_dir, options.archive, prog.note)
                        if options.update_archive else None)
             with prog:
-                statuses = run_pool(study_dir, todo, jobs, np=options.np,
+                statuses = run_pool(study_dir, todo, jobs, ranks=options.ranks,
                                     timeout=options.timeout, force=options.force,
                                     progress=prog.update, stop=stop, on_done=on_done)
         finally:

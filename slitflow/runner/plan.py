@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from slitflow.errors import SlitflowError
-from slitflow.folders import rerun_refusal
+from slitflow.folders import StudyFolder, rerun_refusal
 from slitflow.runner.status import read_status
 
 # --filter keys -> study.json case fields
@@ -92,7 +92,7 @@ def plan(study_dir: Path, cases: list[dict], retry_failed: bool, force: bool,
         if c["id"] in archived and archived[c["id"]] == (c.get("input_hash") or ""):
             skipped.append((c, "archived"))
             continue
-        case_dir = Path(study_dir) / c.get("dir", c["id"])
+        case_dir = StudyFolder(study_dir).folder(c).path
         why = rerun_refusal(case_dir, force)
         if why:
             print(f"refused: {why}", file=sys.stderr)

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from slitflow.atomic import atomic_write
-from slitflow.folders import CASE_FILES, CaseFolder, read_json_object
+from slitflow.folders import CASE_FILES, CaseFolder, Derived, read_json_object
 from slitflow.io.dump import Frame, iter_frames, resolve_dump_paths
 from slitflow.io.errors import DumpFormatError
 from slitflow.io.h5.layout import FORMAT, VERSION
@@ -88,7 +88,7 @@ def _resolve_timestep(timestep: float | None, params: dict | None,
                       series: pd.DataFrame | None) -> tuple[float, str]:
     if timestep is not None:
         return float(timestep), "argument"
-    dt = (params or {}).get("derived", {}).get("timestep") if params else None
+    dt = Derived.of(params).timestep if params else None
     if isinstance(dt, int | float) and dt > 0:
         return float(dt), "case.json"
     if series is not None and {"step", "time"} <= set(series.columns):

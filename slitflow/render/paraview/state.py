@@ -33,7 +33,7 @@ import numpy as np
 
 from slitflow.atomic import atomic_write_text
 from slitflow.errors import SlitflowError
-from slitflow.folders import CASE_FILES
+from slitflow.folders import CASE_FILES, Derived
 from slitflow.render import palette
 from slitflow.render.camera import Camera
 
@@ -97,8 +97,7 @@ def case_settings(case: str | os.PathLike, size: tuple[int, int] = SIZE) -> dict
         if fr.natoms and all(c in fr.columns for c in ("vx", "vy", "vz")):
             v = fr.stack("vx", "vy", "vz")
             speed_max = max(speed_max, float(np.sqrt(np.einsum("ij,ij->i", v, v)).max()))
-    g = np.asarray((info.get("derived") or {}).get("gravity_vector") or (0.0, 0.0, -1.0),
-                   dtype=float)
+    g = np.asarray(Derived.of(info).gravity_vector or (0.0, 0.0, -1.0), dtype=float)
     up = -g / np.linalg.norm(g) if np.linalg.norm(g) > 0 else np.array([0.0, 0.0, 1.0])
     cam = channel_camera(lo, hi, tuple(up), size)
     return {

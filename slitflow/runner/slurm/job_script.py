@@ -87,7 +87,7 @@ def check_sbatch_arg(arg: str) -> str:
 
 
 def render_script(study_dir: Path, n: int, cases: list[dict], *, partition: str | None = None,
-                  time: str | None = None, np: int = 1, max_parallel: int | None = None,
+                  time: str | None = None, ranks: int = 1, max_parallel: int | None = None,
                   sbatch_args: list[str] | tuple[str, ...] = (), fresh: bool = False,
                   case_timeout: float | None = None, python: str | None = None,
                   job_name: str | None = None) -> str:
@@ -104,7 +104,7 @@ def render_script(study_dir: Path, n: int, cases: list[dict], *, partition: str 
         "written": now(), "script": sdir / f"array_{n}.sh",
         "job_name": re.sub(r"[^A-Za-z0-9_.+-]", "_", name),
         "array": f"0-{len(cases) - 1}" + (f"%{max_parallel}" if max_parallel else ""),
-        "np": int(np), "study": study_dir, "output": sdir / "logs" / "%A_%a.out",
+        "ranks": int(ranks), "study": study_dir, "output": sdir / "logs" / "%A_%a.out",
         "partition": partition, "time": time,
         "sbatch_args": [check_sbatch_arg(a) for a in sbatch_args],
         "python": python or sys.executable, "cases_file": sdir / f"cases_{n}.txt",

@@ -13,7 +13,7 @@ import re
 import shutil
 from pathlib import Path
 
-from slitflow.folders import load_manifest
+from slitflow.folders import StudyFolder
 from slitflow.runner.slurm import client
 from slitflow.runner.slurm.records import read_jobs
 from slitflow.runner.status import read_status
@@ -139,11 +139,11 @@ def query(study_dir: Path) -> dict[str, dict]:
         for i, cid in enumerate(j["cases"]):
             last[cid] = (str(j["job_id"]), i, j)
     states = slurm_states(sorted({str(j["job_id"]) for j in jobs}))
-    study = load_manifest(study_dir)
-    dirs = {c["id"]: c.get("dir", c["id"]) for c in study.get("cases", [])}
+    study = StudyFolder(study_dir)
+    folders = study.folders_by_id()
     out = {}
     for cid, (job_id, i, j) in last.items():
-        st = read_status(study_dir / dirs.get(cid, cid))
+        st = read_status((folders.get(cid) or study.folder({"id": cid})).path)
         sl = states.get((job_id, i))
         out[cid] = {"id": cid, "job": f"{job_id}_{i}", "submission": j.get("n"),
                     "slurm_state": sl["state"] if sl else None,

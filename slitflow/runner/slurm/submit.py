@@ -30,7 +30,7 @@ def check_options(options: RunOptions) -> None:
     if options.archive is not None:
         raise SlitflowError("--archive works with the local backend; with Slurm select the "
                             "missing cases with --case")
-    if options.np < 1:
+    if options.ranks < 1:
         raise SlitflowError("--np must be at least 1")
     if options.max_parallel is not None and options.max_parallel < 1:
         raise SlitflowError("--max-parallel must be at least 1")
@@ -79,14 +79,14 @@ def submit(study_dir: Path, study: dict, planned: Plan, options: RunOptions) -> 
     table = sdir / f"cases_{n}.txt"
     atomic_write_text(table, cases_table(todo))
     atomic_write_text(script, render_script(
-        study_dir, n, todo, partition=options.partition, time=options.time, np=options.np,
+        study_dir, n, todo, partition=options.partition, time=options.time, ranks=options.ranks,
         max_parallel=options.max_parallel, sbatch_args=options.sbatch_arg, fresh=options.force,
         case_timeout=options.timeout, job_name=f"slitflow-{study.get('name', study_dir.name)}"))
     script.chmod(0o755)
     cmd = ["sbatch", "--parsable", str(script)]
     record.update(n=n, script=str(script), cases_file=str(table), submitted=now(),
                   command=cmd, args={"partition": options.partition, "time": options.time,
-                                     "np": options.np, "max_parallel": options.max_parallel,
+                                     "np": options.ranks, "max_parallel": options.max_parallel,
                                      "sbatch_args": list(options.sbatch_arg),
                                      "force": options.force,
                                      "retry_failed": options.retry_failed})
