@@ -22,7 +22,7 @@ from slitflow.kernel.laws import law_from_settings
 from slitflow.kernel.restitution import impact_restitution
 from slitflow.prepare import deck
 from slitflow.prepare.barrier import Barrier
-from slitflow.prepare.case import render_context
+from slitflow.prepare.context import render_context
 from slitflow.study.derive import timestep
 from slitflow.study.load import resolve
 from slitflow.study.sweep import expand

@@ -16,7 +16,7 @@ import pytest
 
 from slitflow import liggghts
 from slitflow.prepare import deck
-from slitflow.prepare.case import render_context
+from slitflow.prepare.context import render_context
 from slitflow.study.derive import contact_times
 from slitflow.study.load import resolve
 from slitflow.study.sweep import expand

@@ -17,7 +17,7 @@ from slitflow.metrics.case import case_metrics
 from slitflow.prepare import deck, prepare
 from slitflow.prepare.barrier import Barrier
 from slitflow.prepare.bed import HEX_COVERAGE, bed_positions
-from slitflow.prepare.case import render_context
+from slitflow.prepare.context import render_context
 from slitflow.study.derive import contact_times
 from slitflow.study.load import StudyError, resolve
 from slitflow.study.sweep import expand

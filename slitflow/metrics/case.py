@@ -137,40 +137,80 @@ def _approach(t: CaseTables, s: pd.DataFrame, t0: float,
 
 
 def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResult:
-    """Stage (b): one case's metrics row; a case that is not done comes back ``ok=False``."""
+    """Stage (b): one case's metrics row from its tables.
+
+    Parameters
+    ----------
+    t : CaseTables
+        The case's tables (:func:`~slitflow.metrics.tables.read_case_folder`, or an archive's).
+    cfg : MetricsConfig
+        The metric settings (``docs/metrics.md``).
+
+    Returns
+    -------
+    CaseResult
+        The row (``COLUMNS``), the arch, the series with its derived columns, the flags, and
+        the rows per opening and per size class; ``ok=False`` for a case that is not done.
+
+    Notes
+    -----
+    The steps, each filling its columns of the row: what the case is, the force and passed
+    mass, the mass balance, the approach flow, the design numbers, the arch and the jam, per
+    opening and per size class.
+    """
     cj = t.case_json
     c, d = cj["case"], Derived.of(cj)
+    row = _case_columns(t, cj)
+    flags = list(t.flags)
+    if t.state != "done" or t.series is None or len(t.series) == 0:
+        if t.state == "done" and t.series is not None:
+            flags.append("empty series")
+        row["flags"] = "; ".join(flags)
+        return CaseResult(row, False, flags=flags)
+    s, fm = _force_columns(row, t.series, d, cfg)
+    if t.reason != "quiescent":
+        flags.append(f"not quiescent at the end (reason={t.reason}): F_st and %nr at end of run")
+    _mass_balance_columns(row, t, s, d, flags)
+    ap, source = _approach(t, s, fm.t0, cfg)
+    row.update(approach_depth=ap.depth, approach_velocity=ap.gauge_velocity,
+               front_velocity=ap.front_velocity, froude=ap.froude, approach_source=source)
+    _design_columns(row, t, flags)
+    arch = _arch_columns(row, t, s, fm.t0, d, cfg, flags)
+    per_opening = []
+    if openings_of(cj) and not c["closed"]:
+        per_opening = opening_rows(cj, t.passed, t.final, float(d.released_mass), cfg)
+        row.update(opening_columns(per_opening))
+        if t.passed is None:
+            flags.append("no passed_particles.txt: passed mass per opening is 0")
+    per_class = class_rows(cj, t.passed, t.final)
+    row["flags"] = "; ".join(flags)
+    return CaseResult(row, True, arch=arch, series=s, flags=flags, openings=per_opening,
+                      classes=per_class)
+
+
+def _case_columns(t: CaseTables, cj: dict) -> dict:
+    """The row's columns that say which case it is (slope, slit, barrier, replicate, ...)."""
+    c = cj["case"]
     row = blank_row(c["id"])
     row.update(slope=c["slope"], slit_width=c["slit_width"], slit_over_r=c["slit_over_r"],
                **barrier_layout(cj), closed=bool(c["closed"]),
                replicate=c.get("replicate", 1), seed=c.get("seed"),
                model=c.get("model"), rolling=c.get("rolling"),
-               released_mass=d.released_mass, state=t.state, reason=t.reason)
+               released_mass=Derived.of(cj).released_mass, state=t.state, reason=t.reason)
     d50, d_max = reference_sizes(cj)
     row.update(S_over_D50=float(c["slit_width"]) / d50, S_over_Dmax=float(c["slit_width"]) / d_max)
-    flags = list(t.flags)
+    return row
 
-    def give_up() -> CaseResult:
-        row["flags"] = "; ".join(flags)
-        return CaseResult(row, False, flags=flags)
 
-    if t.state != "done" or t.series is None:
-        return give_up()
-    s = t.series
-    if len(s) == 0:
-        flags.append("empty series")
-        return give_up()
-
+def _force_columns(row: dict, s: pd.DataFrame, d: Derived, cfg: MetricsConfig
+                   ) -> tuple[pd.DataFrame, core.ForceMetrics]:
+    """The force, moment and passed-mass columns; returns the series with its moving average
+    and %nr columns, and the force metrics."""
     tt = s["time"].to_numpy(float)
     fm = core.force_metrics(tt, s["fx"], s["fy"], s["fz"], s["mx"], s["my"], cfg)
     f_avg, m_avg = core.averaged_peaks(s["fx_avg"] if "fx_avg" in s else None,
                                        s["my_avg"] if "my_avg" in s else None)
     released = float(d.released_mass)
-    grain_mass = float(d.grain_mass)
-    # "one grain" of a mass balance: with a distribution the largest, from the dump's masses
-    largest = grain_mass
-    if d.grading is not None and t.final is not None and "mass" in t.final.columns:
-        largest = max(grain_mass, float(np.max(t.final.columns["mass"], initial=0.0)))
     pm = s["passed_mass"].to_numpy(float)
     s = s.assign(fx_ma=core.moving_average(tt, s["fx"].to_numpy(float), cfg.ma_window),
                  pct_not_retained=100.0 * pm / released)
@@ -179,63 +219,71 @@ def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResu
                M_max_over_avg=m_avg, F_st_N=fm.F_st_N, F_over_Fst=fm.F_over_Fst,
                t_lag=fm.t_lag, t_lag_ma=fm.t_lag_ma, passed_mass=float(pm[-1]),
                pct_not_retained=100.0 * float(pm[-1]) / released)
-    if t.reason != "quiescent":
-        flags.append(f"not quiescent at the end (reason={t.reason}): F_st and %nr at end of run")
+    return s, fm
 
+
+def _mass_balance_columns(row: dict, t: CaseTables, s: pd.DataFrame, d: Derived,
+                          flags: list[str]) -> None:
+    """Frames, retained mass and the mass balance at the last frame, flagged when it is off
+    by more than one grain (with a distribution the largest, from the dump's masses)."""
+    grain_mass = float(d.grain_mass)
+    largest = grain_mass
+    if d.grading is not None and t.final is not None and "mass" in t.final.columns:
+        largest = max(grain_mass, float(np.max(t.final.columns["mass"], initial=0.0)))
     fr = t.frames
     n_frames = 0 if fr is None else len(fr)
     row["n_frames"] = n_frames
     if n_frames == 0:
         flags.append("no dump frames")
-    else:
-        k = int(np.searchsorted(s["step"].to_numpy(), fr.step[-1], side="right")) - 1
-        passed_then = float(pm[k]) if k >= 0 else 0.0
-        row["retained_mass"] = float(fr.retained_mass[-1])
-        row["mass_balance_error"] = released - row["retained_mass"] - passed_then
-        if abs(row["mass_balance_error"]) > largest:
-            flags.append(f"mass balance off by {row['mass_balance_error']:.3g} kg "
-                         f"(> one grain, {largest:.3g} kg)")
-    ap, source = _approach(t, s, fm.t0, cfg)
-    row.update(approach_depth=ap.depth, approach_velocity=ap.gauge_velocity,
-               front_velocity=ap.front_velocity, froude=ap.froude, approach_source=source)
+        return
+    pm = s["passed_mass"].to_numpy(float)
+    k = int(np.searchsorted(s["step"].to_numpy(), fr.step[-1], side="right")) - 1
+    passed_then = float(pm[k]) if k >= 0 else 0.0
+    row["retained_mass"] = float(fr.retained_mass[-1])
+    row["mass_balance_error"] = float(d.released_mass) - row["retained_mass"] - passed_then
+    if abs(row["mass_balance_error"]) > largest:
+        flags.append(f"mass balance off by {row['mass_balance_error']:.3g} kg "
+                     f"(> one grain, {largest:.3g} kg)")
 
+
+def _design_columns(row: dict, t: CaseTables, flags: list[str]) -> None:
+    """The design numbers (:mod:`slitflow.metrics.design`); an older case.json without what
+    they need leaves them out with a flag, the metrics still count."""
     try:
         dn = design.design_numbers(t, row)
-    except (KeyError, TypeError, ValueError) as exc:  # an older case.json: metrics still count
+    except (KeyError, TypeError, ValueError) as exc:
         flags.append(f"design: not computed ({type(exc).__name__}: {exc})")
     else:
         row.update(dn.columns())
         flags += [f"design: {f}" for f in dn.flags]
 
-    arch = None
-    geom, _ = case_geometry(cj)
-    if geom.slits and not c["closed"]:
-        if fr is None:
-            fr_times, halted = np.zeros(0), np.zeros((0, cfg.n_intervals), bool)
-        else:
-            ke = fr.ke + fr.ke_rot if cfg.ke_rotational else fr.ke
-            if cfg.ke_rotational and n_frames and np.isnan(fr.ke_rot).all():
-                flags.append("dump has no omega columns: --ke-rotational ignored")
-                ke = fr.ke
-            fr_times, halted = fr.time, core.halted_intervals(fr.count, ke, cfg)
-        arch = core.arch_from_history(fr_times, halted.reshape(-1, cfg.n_intervals), fm.t0, cfg)
-        row["arch_height_over_Hbar"] = arch.arch_height_over_Hbar
-        row["jammed"] = core.is_jammed(tt, pm, grain_mass, arch.arch_height_over_Hbar, cfg,
-                                       released_mass=released)
-        if row["jammed"]:
-            row["t_clog"] = core.clog_time(tt, pm, grain_mass, cfg)
-    else:
+
+def _arch_columns(row: dict, t: CaseTables, s: pd.DataFrame, t0: float, d: Derived,
+                  cfg: MetricsConfig, flags: list[str]) -> core.ArchResult | None:
+    """The arch height, jammed and t_clog of an open barrier (F/F0 = 1 for a closed one,
+    which has no arch); returns the arch."""
+    geom, _ = case_geometry(t.case_json)
+    if not geom.slits or t.case_json["case"]["closed"]:
         row["F_over_F0"] = 1.0
-    per_opening = []
-    if openings_of(cj) and not c["closed"]:
-        per_opening = opening_rows(cj, t.passed, t.final, released, cfg)
-        row.update(opening_columns(per_opening))
-        if t.passed is None:
-            flags.append("no passed_particles.txt: passed mass per opening is 0")
-    per_class = class_rows(cj, t.passed, t.final)
-    row["flags"] = "; ".join(flags)
-    return CaseResult(row, True, arch=arch, series=s, flags=flags, openings=per_opening,
-                      classes=per_class)
+        return None
+    fr = t.frames
+    if fr is None:
+        fr_times, halted = np.zeros(0), np.zeros((0, cfg.n_intervals), bool)
+    else:
+        ke = fr.ke + fr.ke_rot if cfg.ke_rotational else fr.ke
+        if cfg.ke_rotational and len(fr) and np.isnan(fr.ke_rot).all():
+            flags.append("dump has no omega columns: --ke-rotational ignored")
+            ke = fr.ke
+        fr_times, halted = fr.time, core.halted_intervals(fr.count, ke, cfg)
+    arch = core.arch_from_history(fr_times, halted.reshape(-1, cfg.n_intervals), t0, cfg)
+    tt, pm = s["time"].to_numpy(float), s["passed_mass"].to_numpy(float)
+    grain_mass, released = float(d.grain_mass), float(d.released_mass)
+    row["arch_height_over_Hbar"] = arch.arch_height_over_Hbar
+    row["jammed"] = core.is_jammed(tt, pm, grain_mass, arch.arch_height_over_Hbar, cfg,
+                                   released_mass=released)
+    if row["jammed"]:
+        row["t_clog"] = core.clog_time(tt, pm, grain_mass, cfg)
+    return arch
 
 
 def case_metrics(case_dir: str | Path, cfg: MetricsConfig = DEFAULT) -> CaseResult:

@@ -162,55 +162,79 @@ def contact_settings(c: ContactInput) -> ContactSettings:
     if c.rolling not in ROLLING_MODELS:
         raise ValueError(f"rolling model must be one of {ROLLING_MODELS}, got {c.rolling!r}")
     mass = physics.sphere_mass(c.diameter, c.density)
-    radius = 0.5 * c.diameter
-    props: list[Property] = []
-    derived: dict = {"mass": mass, "radius": radius}
+    derived: dict = {"mass": mass, "radius": 0.5 * c.diameter}
     n = len(c.sizes) + 1
     if c.model == "hooke":
-        td = 1.0 if c.tangential_damping else 0.0
-        pairs = _hooke_pairs(c, td)
-        pp, rec_pp = pairs[(0, 0)]
-        pw, rec_pw = pairs[(0, n - 1)]
-        if c.timestep is not None:
-            derived["restitution_correction_pp"] = rec_pp
-            derived["restitution_correction_pw"] = rec_pw
-        derived["particle_particle"] = pp.as_dict()
-        derived["particle_wall"] = pw.as_dict()
-        if c.diameters:
-            derived["pairs"] = _pair_records(c, pairs)
-        props += [
-            Property("kn", "peratomtypepair", _pair_table(c.kn, c.kn, n)),
-            Property("kt", "peratomtypepair", _pair_table(c.kt, c.kt, n)),
-            Property("gamman", "peratomtypepair",
-                     _table(n, lambda i, j: pairs[(i, j)][0].gamma_n)),
-            Property("gammat", "peratomtypepair",
-                     _table(n, lambda i, j: pairs[(i, j)][0].gamma_t)),
-        ]
-        normal = "hooke/stiffness"
+        props, normal = _hooke_properties(c, n, derived), "hooke/stiffness"
     else:
-        props += [
-            Property("youngsModulus", "peratomtype",
-                     (c.youngs_modulus,) * (n - 1) + (c.wall_youngs_modulus,)),
-            Property("poissonsRatio", "peratomtype",
-                     (c.poisson_ratio,) * (n - 1) + (c.wall_poisson_ratio,)),
-            Property("coefficientRestitution", "peratomtypepair",
-                     _pair_table(c.restitution_pp, c.restitution_pw, n)),
-        ]
-        derived["particle_particle"] = {
-            "m_eff": mass / 2.0,
-            "r_eff": radius / 2.0,
-            "y_eff": physics.effective_youngs(c.youngs_modulus, c.poisson_ratio,
-                                              c.youngs_modulus, c.poisson_ratio),
-        }
-        derived["particle_wall"] = {
-            "m_eff": mass,
-            "r_eff": radius,
-            "y_eff": physics.effective_youngs(c.youngs_modulus, c.poisson_ratio,
-                                              c.wall_youngs_modulus, c.wall_poisson_ratio),
-        }
-        normal = "hertz"
-    props.append(Property("coefficientFriction", "peratomtypepair",
-                          _pair_table(c.friction_pp, c.friction_pw, n)))
+        props, normal = _hertz_properties(c, n, derived), "hertz"
+    props += _friction_properties(c, n)
+    models = f"model {normal} tangential history"
+    if c.rolling != "off":
+        models += f" rolling_friction {c.rolling}"
+    # pair_style takes the keywords right after the models; fix wall/gran only after its
+    # "primitive"/"mesh" arguments (LIGGGHTS 3.8 rejects them earlier), hence two strings.
+    keywords = (f"tangential_damping {'on' if c.tangential_damping else 'off'}"
+                f" limitForce {'on' if c.limit_force else 'off'}")
+    return ContactSettings(models=models, keywords=keywords, properties=tuple(props),
+                           derived=derived)
+
+
+def _hooke_properties(c: ContactInput, n: int, derived: dict) -> list[Property]:
+    """Stiffness and damping per atom-type pair of the linear law (and their record in
+    ``derived``): the damping of each pair solved for its effective mass (and, with a
+    timestep, for the discrete contact)."""
+    td = 1.0 if c.tangential_damping else 0.0
+    pairs = _hooke_pairs(c, td)
+    pp, rec_pp = pairs[(0, 0)]
+    pw, rec_pw = pairs[(0, n - 1)]
+    if c.timestep is not None:
+        derived["restitution_correction_pp"] = rec_pp
+        derived["restitution_correction_pw"] = rec_pw
+    derived["particle_particle"] = pp.as_dict()
+    derived["particle_wall"] = pw.as_dict()
+    if c.diameters:
+        derived["pairs"] = _pair_records(c, pairs)
+    return [
+        Property("kn", "peratomtypepair", _pair_table(c.kn, c.kn, n)),
+        Property("kt", "peratomtypepair", _pair_table(c.kt, c.kt, n)),
+        Property("gamman", "peratomtypepair",
+                 _table(n, lambda i, j: pairs[(i, j)][0].gamma_n)),
+        Property("gammat", "peratomtypepair",
+                 _table(n, lambda i, j: pairs[(i, j)][0].gamma_t)),
+    ]
+
+
+def _hertz_properties(c: ContactInput, n: int, derived: dict) -> list[Property]:
+    """Young's modulus, Poisson's ratio and restitution of the Hertz law (LIGGGHTS derives its
+    damping); the effective constants of both contacts go to ``derived``."""
+    mass, radius = derived["mass"], derived["radius"]
+    derived["particle_particle"] = {
+        "m_eff": mass / 2.0,
+        "r_eff": radius / 2.0,
+        "y_eff": physics.effective_youngs(c.youngs_modulus, c.poisson_ratio,
+                                          c.youngs_modulus, c.poisson_ratio),
+    }
+    derived["particle_wall"] = {
+        "m_eff": mass,
+        "r_eff": radius,
+        "y_eff": physics.effective_youngs(c.youngs_modulus, c.poisson_ratio,
+                                          c.wall_youngs_modulus, c.wall_poisson_ratio),
+    }
+    return [
+        Property("youngsModulus", "peratomtype",
+                 (c.youngs_modulus,) * (n - 1) + (c.wall_youngs_modulus,)),
+        Property("poissonsRatio", "peratomtype",
+                 (c.poisson_ratio,) * (n - 1) + (c.wall_poisson_ratio,)),
+        Property("coefficientRestitution", "peratomtypepair",
+                 _pair_table(c.restitution_pp, c.restitution_pw, n)),
+    ]
+
+
+def _friction_properties(c: ContactInput, n: int) -> list[Property]:
+    """Sliding friction, and the rolling model's coefficients."""
+    props = [Property("coefficientFriction", "peratomtypepair",
+                      _pair_table(c.friction_pp, c.friction_pw, n))]
     if c.rolling != "off":
         props.append(Property("coefficientRollingFriction", "peratomtypepair",
                               _pair_table(c.rolling_friction_pp, c.rolling_friction_pw, n)))
@@ -221,12 +245,4 @@ def contact_settings(c: ContactInput) -> ContactSettings:
     if c.rolling == "epsd3":
         # LIGGGHTS 3.8 reads a scalar "rollingStiffness", not the manual's "coeffRollingStiffness".
         props.append(Property("rollingStiffness", "scalar", (c.rolling_stiffness,)))
-    models = f"model {normal} tangential history"
-    if c.rolling != "off":
-        models += f" rolling_friction {c.rolling}"
-    # pair_style takes the keywords right after the models; fix wall/gran only after its
-    # "primitive"/"mesh" arguments (LIGGGHTS 3.8 rejects them earlier), hence two strings.
-    keywords = (f"tangential_damping {'on' if c.tangential_damping else 'off'}"
-                f" limitForce {'on' if c.limit_force else 'off'}")
-    return ContactSettings(models=models, keywords=keywords, properties=tuple(props),
-                           derived=derived)
+    return props
