@@ -16,14 +16,11 @@ from pathlib import Path
 from typing import Any
 
 from slitflow.errors import SlitflowError
-from slitflow.study import grading
-from slitflow.study.axes import apply_point, sweep_points
-from slitflow.study.derive import lattice_sites, slit_widths, stable_timestep_limit
+from slitflow.study.consistency import consistency_problems, shown, sweep_point_problems
 from slitflow.study.schema import BY_PATH, SECTIONS, Field, defaults
 
 PRESET_PACKAGE = "slitflow.study.presets"
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]{0,63}$")
-MAX_PACKING_FRACTION = math.pi / 6.0  # simple cubic lattice, the packing slitflow builds
 
 
 class StudyError(SlitflowError):
@@ -63,11 +60,6 @@ def parse_toml(text: str, source: str) -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise StudyError([f"not valid TOML: {exc}"], source) from None
-
-
-def _fmt(value: Any) -> str:
-    return repr(value) if isinstance(value, str) else str(value).lower() \
-        if isinstance(value, bool) else str(value)
 
 
 def _check_scalar(f: Field, value: Any, base: str) -> tuple[Any, str | None]:
@@ -140,7 +132,7 @@ def check_field(f: Field, value: Any) -> tuple[Any, str | None]:
         for item in value:
             item, problem = _check_scalar(f, item, f.kind[:-1])
             if problem:
-                return value, f"item {_fmt(item)} {problem}"
+                return value, f"item {shown(item)} {problem}"
             out.append(item)
         if len(set(out)) != len(out):
             return value, "must not repeat a value"
@@ -177,7 +169,7 @@ def check_sweep_fields(value: Any) -> tuple[Any, str | None]:
                       '"contact.friction" = [0.4, 0.7]'
     out: dict[str, list] = {}
     for name, values in _flatten(value).items():
-        where = f'"{name}" = {_fmt(values)}'
+        where = f'"{name}" = {shown(values)}'
         f = BY_PATH.get(name)
         if f is None:
             return value, f"{where}: unknown field; give a scalar field by its dotted name, " \
@@ -198,7 +190,7 @@ def check_sweep_fields(value: Any) -> tuple[Any, str | None]:
         for item in values:
             checked, problem = _check_scalar(f, item, f.kind)
             if problem:
-                return value, f"{where}: item {_fmt(item)} {problem}"
+                return value, f"{where}: item {shown(item)} {problem}"
             items.append(checked)
         if len(set(items)) != len(items):
             return value, f"{where}: must not repeat a value"
@@ -237,7 +229,7 @@ def resolve(user_text: str | None = None, preset: str | None = None,
     user = parse_toml(user_text, source) if user_text is not None else {}
     file_preset = user.get("preset")
     if file_preset is not None and not isinstance(file_preset, str):
-        raise StudyError([f"preset = {_fmt(file_preset)}: must be a preset name"], source)
+        raise StudyError([f"preset = {shown(file_preset)}: must be a preset name"], source)
     for name in (preset, file_preset):
         if name:
             merge_layer(study, parse_toml(preset_text(name, source), f"preset {name}"),
@@ -248,7 +240,7 @@ def resolve(user_text: str | None = None, preset: str | None = None,
         if problem and f.kind == "table":
             problems.append(f"{path}.{problem}")
         elif problem:
-            problems.append(f"{path} = {_fmt(value)}: {problem}")
+            problems.append(f"{path} = {shown(value)}: {problem}")
         else:
             study[f.section][f.key] = value
     if not problems:
@@ -259,139 +251,12 @@ def resolve(user_text: str | None = None, preset: str | None = None,
     return study
 
 
-def consistency_problems(study: dict) -> list[str]:
-    """Checks that involve several fields: the geometry must be buildable and physical."""
-    g, b, p, sw, run, out = (study[k] for k in
-                             ("geometry", "barrier", "particles", "sweep", "run", "output"))
-    problems = []
-    if sw["slit_width"] is not None and sw["slit_over_r"] is not None:
-        problems.append("sweep.slit_width and sweep.slit_over_r: give one of them, not both")
-        return problems
-    if sw["slit_width"] is None and sw["slit_over_r"] is None:
-        problems.append("sweep.slit_over_r: give the outlet widths (or sweep.slit_width)")
-        return problems
-    graded = grading.is_graded(p)
-    problems += grading.problems(study)
-    if problems:
-        return problems
-    D = grading.bounds(p)[1] if graded else p["diameter"]
-    rear = g["block_front"] - g["block_length"]
-    if rear < 0:
-        problems.append(f"geometry.block_front = {g['block_front']}: the block's rear face "
-                        f"x = {rear:g} m is outside the domain; must be >= block_length "
-                        f"({g['block_length']} m)")
-    if g["block_front"] >= g["barrier_x"]:
-        problems.append(f"geometry.block_front = {g['block_front']}: the block must lie "
-                        f"upstream of the barrier, i.e. < barrier_x = {g['barrier_x']} m")
-    if g["block_width"] > g["width"]:
-        problems.append(f"geometry.block_width = {g['block_width']}: must be <= channel width "
-                        f"{g['width']} m")
-    if g["block_height"] > g["height"]:
-        problems.append(f"geometry.block_height = {g['block_height']}: must be <= domain "
-                        f"height {g['height']} m")
-    gauge = g["barrier_x"] + g["barrier_thickness"] + g["gauge_offset"]
-    if gauge + run["delete_distance"] >= g["length"]:
-        problems.append(f"geometry.gauge_offset = {g['gauge_offset']}: the gauge plane "
-                        f"(x = {gauge + run['delete_distance']:g} m with run.delete_distance) must "
-                        f"lie inside the domain, i.e. < length = {g['length']} m")
-    for name in ("block_length", "block_width", "block_height"):
-        if g[name] < D:
-            problems.append(f"geometry.{name} = {g[name]}: must be >= particles.diameter {D} m")
-    if problems:
-        return problems
-    sites = lattice_sites(study)
-    n_sites = sites[0] * sites[1] * sites[2]
-    phi = p["count"] * math.pi * D**3 / 6.0 / (g["block_length"] * g["block_width"]
-                                                * g["block_height"])
-    if p["count"] > n_sites and not graded:
-        problems.append(
-            f"particles.count = {p['count']}: does not fit the block at a physical packing "
-            f"fraction (packing fraction {phi:.3f} > {MAX_PACKING_FRACTION:.3f} of the cubic "
-            f"lattice; the block holds at most {n_sites} spheres of D = {D} m)")
-    problems += barrier_bed_problems(study)
-    n_slits = b["slit_count"]
-    widths = [] if b["openings"] else slit_widths(study)
-    for s in widths:
-        total = n_slits * s
-        if n_slits > 1 and b["slit_spacing"] < s:
-            problems.append(f"barrier.slit_spacing = {b['slit_spacing']}: slits of width {s:g} m "
-                            f"overlap; spacing must be >= the slit width")
-            break
-        span = (n_slits - 1) * b["slit_spacing"] + s
-        if total >= g["width"] or span >= g["width"]:
-            problems.append(f"sweep slit width {s:g} m x {n_slits} slit(s): the outlets "
-                            f"(spanning {span:g} m) must be narrower than the channel width "
-                            f"{g['width']} m")
-            break
-    if run["timestep"] is not None:
-
-        limit = stable_timestep_limit(study)
-        if run["timestep"] > limit:
-            problems.append(f"run.timestep = {run['timestep']}: must be below the stable limit "
-                            f"{limit:.3g} s (a tenth of the shortest contact duration)")
-    for key in ("dump_interval", "series_interval", "thermo_interval", "restart_interval"):
-        if out[key] > run["end_time"]:
-            problems.append(f"output.{key} = {out[key]}: must be <= run.end_time "
-                            f"{run['end_time']} s")
-    if run["check_interval"] > run["end_time"]:
-        problems.append(f"run.check_interval = {run['check_interval']}: must be <= run.end_time "
-                        f"{run['end_time']} s")
-    return problems
-
-
-def barrier_bed_problems(study: dict) -> list[str]:
-    """Declared openings inside the channel and apart from each other, a user mesh with its
-    openings, and a rough bed that leaves the released block under the lid."""
-    g, b, p = study["geometry"], study["barrier"], study["particles"]
-    problems = []
-    rects = b["openings"] or []
-    for k, r in enumerate(rects, start=1):
-        (y0, y1), (z0, z1) = r["y"], r["z"]
-        if y0 < 0.0 or y1 > g["width"] or z0 < 0.0 or z1 > g["height"]:
-            problems.append(f"barrier.openings: opening {k} (y {y0:g}..{y1:g} m, z {z0:g}.."
-                            f"{z1:g} m) must lie inside the channel, 0 <= y <= width "
-                            f"{g['width']:g} m and 0 <= z <= height {g['height']:g} m")
-        for j, q in enumerate(rects[:k - 1], start=1):
-            if min(y1, q["y"][1]) > max(y0, q["y"][0]) and min(z1, q["z"][1]) > max(z0, q["z"][0]):
-                problems.append(f"barrier.openings: openings {j} and {k} overlap; each "
-                                f"opening must be apart from the others")
-    if b["mesh"] is not None and not rects:
-        problems.append("barrier.mesh: declare the mesh's openings in barrier.openings "
-                        "(a list of {y = [lo, hi], z = [lo, hi]})")
-    if g["bed"] == "rough":
-        d_bed = g["bed_diameter"] or grading.reference_diameter(p)
-        if g["block_height"] + d_bed > g["height"]:
-            problems.append(f"geometry.bed_diameter = {d_bed:g}: the block stands on the rough "
-                            f"bed, so block_height + bed_diameter must be <= height "
-                            f"{g['height']:g} m")
-    return problems
-
-
 def resolve_mesh_path(study: dict, base: Path) -> None:
     """A relative ``barrier.mesh`` is relative to the study file's folder: make it absolute,
     so that the study folder's copy of the study resolves it too."""
     mesh = study["barrier"]["mesh"]
     if mesh is not None and not Path(mesh).is_absolute():
         study["barrier"]["mesh"] = str((base / mesh).resolve())
-
-
-def sweep_point_problems(study: dict) -> list[str]:
-    """The zipped axes are of one length, and every point of ``sweep.fields`` gives a study
-    that passes :func:`consistency_problems` (a swept block height must still fit the domain).
-    Only the points are cases, so a base value that every point replaces is not checked; a
-    problem the base study has too is reported as it is, one due to a point names the point."""
-    axes = study["sweep"]["fields"]
-    if study["sweep"]["combine"] == "zip" and len({len(v) for v in axes.values()}) > 1:
-        lengths = ", ".join(f"{k} has {len(v)}" for k, v in axes.items())
-        return [f"sweep.combine = 'zip': every sweep.fields axis must have the same number of "
-                f"values ({lengths}); or combine = 'product'"]
-    base = consistency_problems(study)
-    for point in sweep_points(study):
-        found = consistency_problems(apply_point(study, point))
-        if found:
-            at = ", ".join(f"{k} = {_fmt(v)}" for k, v in point.items())
-            return [p if p in base else f"sweep.fields at {at}: {p}" for p in found]
-    return []
 
 
 def load_study(path: str | Path | None = None, preset: str | None = None) -> dict:

@@ -156,8 +156,41 @@ def _bounding_box(path: Path) -> np.ndarray:
 
 
 def read_vtk_frame(path: str | os.PathLike, text: bytes) -> Frame:
-    """One legacy-VTK file as a particle frame (vertices) or a mesh frame (polygons/cells)."""
+    """One legacy-VTK file as a particle frame (vertices) or a mesh frame (polygons/cells).
+
+    Parameters
+    ----------
+    path : path
+        The file (for messages, and the step in its name).
+    text : bytes
+        Its content (decompressed).
+
+    Returns
+    -------
+    Frame
+        Points with their point arrays as columns, or a mesh frame (one row per cell).
+    """
     path = Path(path)
+    version, tk = _vtk_header(path, text)
+    points, cells, pdata, cdata = _vtk_sections(tk, version)
+    step = step_from_name(path)
+    if cells is not None and len(cells):
+        return _mesh_frame(path, step, points, cells, cdata)
+    cols = {"x": points[:, 0].copy(), "y": points[:, 1].copy(), "z": points[:, 2].copy()}
+    for name, a in pdata.items():
+        if len(a) != len(points):
+            raise DumpFormatError(path, None, f"point array {name!r} has {len(a)} values for "
+                                  f"{len(points)} points")
+        cols[name] = a
+    order = [c for c in ("id", "type") if c in cols] + [c for c in cols if c not in ("id",
+                                                                                       "type")]
+    return Frame(timestep=step, natoms=len(points), box=_bounding_box(path),
+                 columns={c: cols[c] for c in order}, source=str(path), line=1)
+
+
+def _vtk_header(path: Path, text: bytes) -> tuple[float, _Tokens]:
+    """The file version, and the tokens positioned after the four header lines (ASCII
+    POLYDATA or UNSTRUCTURED_GRID only)."""
     lines = text.split(b"\n", 4)
     if len(lines) < 4:
         raise DumpFormatError(path, 1, "file ends inside the VTK header")
@@ -172,6 +205,12 @@ def read_vtk_frame(path: str | os.PathLike, text: bytes) -> Frame:
                               "or mesh (only POLYDATA and UNSTRUCTURED_GRID)")
     tk = _Tokens(path, text)
     tk.i = len(b"\n".join(lines[:4]).split())
+    return version, tk
+
+
+def _vtk_sections(tk: _Tokens, version: float):
+    """(points, polygon cells or None, point arrays, cell arrays) of the sections after the
+    header."""
     points = np.empty((0, 3))
     cells: list[np.ndarray] | None = None
     pdata: dict[str, np.ndarray] = {}
@@ -200,27 +239,19 @@ def read_vtk_frame(path: str | os.PathLike, text: bytes) -> Frame:
                 tk.i += 1
         else:
             raise tk.fail(f"unknown VTK section {key!r}", tk.i - 1)
-    step = step_from_name(path)
-    if cells is not None and len(cells):
-        k = {len(c) for c in cells}
-        width = max(k)
-        conn = np.full((len(cells), width), -1, dtype=np.int64)
-        for j, c in enumerate(cells):
-            conn[j, :len(c)] = c
-        cols = _mesh_columns(points, conn, cdata)
-        box = _extent(points)
-        return Frame(timestep=step, natoms=len(conn), box=box, columns=cols, source=str(path),
-                     line=1, mesh_points=points, mesh_cells=conn)
-    cols = {"x": points[:, 0].copy(), "y": points[:, 1].copy(), "z": points[:, 2].copy()}
-    for name, a in pdata.items():
-        if len(a) != len(points):
-            raise DumpFormatError(path, None, f"point array {name!r} has {len(a)} values for "
-                                  f"{len(points)} points")
-        cols[name] = a
-    order = [c for c in ("id", "type") if c in cols] + [c for c in cols if c not in ("id",
-                                                                                       "type")]
-    return Frame(timestep=step, natoms=len(points), box=_bounding_box(path),
-                 columns={c: cols[c] for c in order}, source=str(path), line=1)
+    return points, cells, pdata, cdata
+
+
+def _mesh_frame(path: Path, step: int, points: np.ndarray, cells: list[np.ndarray],
+                cdata: dict[str, np.ndarray]) -> Frame:
+    """A mesh frame: one row per cell, the cells padded with -1 to the widest."""
+    width = max(len(c) for c in cells)
+    conn = np.full((len(cells), width), -1, dtype=np.int64)
+    for j, c in enumerate(cells):
+        conn[j, :len(c)] = c
+    return Frame(timestep=step, natoms=len(conn), box=_extent(points),
+                 columns=_mesh_columns(points, conn, cdata), source=str(path), line=1,
+                 mesh_points=points, mesh_cells=conn)
 
 
 def _extent(points: np.ndarray) -> np.ndarray:
