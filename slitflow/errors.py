@@ -10,7 +10,21 @@ with a traceback. Anything else escaping is a bug in slitflow.
 class SlitflowError(Exception):
     """Bad input, a damaged file or a refused operation; the message says what and where.
 
-    ``lines()`` gives the message as the CLI prints it: one line per problem.
+    Parameters
+    ----------
+    message : str
+        One line per problem, each naming the file or field and what is allowed.
+
+    Notes
+    -----
+    The command line prints :meth:`lines` as ``error: ...`` lines and exits with code 2,
+    never a traceback; anything else escaping is a bug in slitflow.
+
+    Examples
+    --------
+    >>> err = SlitflowError("study.toml: run.end_time = -1: must be > 0\\nsweep.slopes: empty")
+    >>> err.lines()
+    ['study.toml: run.end_time = -1: must be > 0', 'sweep.slopes: empty']
     """
 
     def lines(self) -> list[str]:

@@ -76,8 +76,22 @@ class CaseFolder:
     """One case folder (``docs/case-folder.md``): the path of each of its files, and typed
     loaders for its small files.
 
-    ``folder.file("series")`` is the path of any file named in :data:`CASE_FILES`; the common
-    ones are properties as well.
+    Parameters
+    ----------
+    path : path
+        The case folder.
+
+    Notes
+    -----
+    ``folder.file("series")`` is the path of any file named in :data:`CASE_FILES`; the
+    common ones are properties as well. Reading through the folder object keeps one error
+    policy: a damaged ``case.json`` or ``status.json`` is one line naming the file.
+
+    Examples
+    --------
+    >>> case = CaseFolder("tests/data/liggghts_case")
+    >>> case.case_id, case.file("series").name, len(case.dumps()), case.status()
+    ('liggghts_case', 'series.txt', 8, None)
     """
 
     def __init__(self, path: str | Path) -> None:
@@ -94,7 +108,18 @@ class CaseFolder:
         return self.path.name
 
     def file(self, key: str) -> Path:
-        """The path of the file ``key`` of :data:`CASE_FILES` (a glob for dumps and restarts)."""
+        """The path of a file of the folder.
+
+        Parameters
+        ----------
+        key : str
+            A key of :data:`CASE_FILES` (``"series"``, ``"dump"``, ...).
+
+        Returns
+        -------
+        Path
+            The file (a glob pattern for dumps and restart files).
+        """
         return self.path / CASE_FILES[key]
 
     @property
@@ -122,7 +147,13 @@ class CaseFolder:
         return self.file("final_restart")
 
     def dumps(self) -> list[Path]:
-        """The frame dumps a run wrote, in file-name order."""
+        """The frame dumps a run wrote.
+
+        Returns
+        -------
+        list of Path
+            ``post/particles_*.dump``, in file-name order.
+        """
         return sorted(self.path.glob(CASE_FILES["dump"]))
 
     def restarts(self) -> list[Path]:
@@ -134,7 +165,19 @@ class CaseFolder:
         return sorted(self.path.glob(CASE_FILES["liggghts_log"] + "*"))
 
     def case_json(self) -> dict:
-        """``case.json`` with the fields the runner relies on checked for type."""
+        """``case.json``, with the fields the runner relies on checked for type.
+
+        Returns
+        -------
+        dict
+            The parsed file.
+
+        Raises
+        ------
+        FolderError
+            The folder or file is missing or unreadable, or ``id``, ``derived.timestep`` or
+            ``derived.steps.end``/``chunk`` is missing or of the wrong type.
+        """
         p = self.case_json_path
         if not self.path.is_dir():
             raise FolderError(self.path, "case folder is missing")
@@ -144,14 +187,35 @@ class CaseFolder:
         return data
 
     def derived(self) -> Derived:
-        """What ``prepare`` derived for the case (``case.json: derived``), typed; the fields
-        the runner needs are checked as by :meth:`case_json`."""
+        """What ``prepare`` derived for the case (``case.json: derived``), typed.
+
+        Returns
+        -------
+        Derived
+            The record (:class:`slitflow.folders.Derived`).
+
+        Raises
+        ------
+        FolderError
+            As :meth:`case_json`.
+        """
         return Derived.of(self.case_json())
 
     def parameters(self):
-        """The case's resolved parameters as a typed :class:`slitflow.study.Case` (from
-        ``case.json``: its ``parameters`` sections and its ``case`` section). A field that an
-        older slitflow did not write takes its schema default (``Study.from_dict``)."""
+        """The case's resolved parameters, typed.
+
+        Returns
+        -------
+        Case
+            From ``case.json``: its ``parameters`` sections and its ``case`` section
+            (:class:`slitflow.study.Case`). A field an older slitflow did not write takes its
+            schema default (``Study.from_dict(..., fill_defaults=True)``).
+
+        Raises
+        ------
+        FolderError
+            ``case.json`` is unreadable or has no ``parameters`` or ``case`` table.
+        """
         from slitflow.study.typed import Case
 
         cj = self.case_json()
@@ -161,8 +225,19 @@ class CaseFolder:
         return Case.from_dict({**params, "case": cj["case"]}, fill_defaults=True)
 
     def status(self) -> dict | None:
-        """``status.json``, or ``None`` if the case has none (never run); :class:`FolderError`
-        if it exists but cannot be read or has no valid ``state``."""
+        """``status.json``: how the case's runs went.
+
+        Returns
+        -------
+        dict or None
+            The parsed file, ``None`` if the case has none (never run).
+
+        Raises
+        ------
+        FolderError
+            It exists but cannot be read, or has no valid ``state``, or a field of the wrong
+            type.
+        """
         p = self.status_path
         if not p.exists() and not p.is_symlink():
             return None

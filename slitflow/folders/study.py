@@ -70,8 +70,28 @@ def load_manifest(study_dir: str | Path) -> dict:
 
 
 class StudyFolder:
-    """One study folder: the path of each of its files, its ``study.json`` (read once, checked
-    by :func:`load_manifest`) and a :class:`CaseFolder` per case."""
+    """One study folder: the path of each of its files, its ``study.json`` (read once,
+    checked by :func:`load_manifest`) and a :class:`CaseFolder` per case.
+
+    Parameters
+    ----------
+    path : path
+        The study folder (``slitflow prepare --out``) or an archive.
+
+    Notes
+    -----
+    Every command after ``prepare`` starts here, so a folder that is not a study gets the
+    same one-line error from all of them; it is also the one place that finds a case's
+    folder from its ``study.json`` entry (:meth:`folder`).
+
+    Examples
+    --------
+    >>> sf = StudyFolder("docs/reproduction/multislit_sp05")
+    >>> sf.case_ids()
+    ['theta30_Sr3', 'theta30_Sr4', 'theta40_Sr3', 'theta40_Sr4']
+    >>> sf.case("theta30_Sr3").path.name
+    'theta30_Sr3'
+    """
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
@@ -106,14 +126,36 @@ class StudyFolder:
         return list(self.manifest["cases"])
 
     def case(self, case_id: str) -> CaseFolder:
-        """The folder of case ``case_id`` (its ``dir`` in ``study.json``, else its id)."""
+        """The folder of one case.
+
+        Parameters
+        ----------
+        case_id : str
+            A case id of ``study.json``.
+
+        Returns
+        -------
+        CaseFolder
+            Its folder (its ``dir`` in ``study.json``, else its id, under the study).
+
+        Raises
+        ------
+        SlitflowError
+            The study has no such case.
+        """
         for c in self.manifest["cases"]:
             if c["id"] == case_id:
                 return self.folder(c)
         raise SlitflowError(f"{self.path}: no case {case_id!r} in study.json")
 
     def cases(self) -> list[CaseFolder]:
-        """A :class:`CaseFolder` per case of ``study.json``, in its order."""
+        """The folders of every case.
+
+        Returns
+        -------
+        list of CaseFolder
+            One per case of ``study.json``, in its order.
+        """
         return [self.folder(c) for c in self.manifest["cases"]]
 
     def folder(self, entry: Mapping) -> CaseFolder:

@@ -84,6 +84,22 @@ class Format:
     one_frame_per_file : bool
         True for the formats the dump reader reads whole, one frame per file
         (:meth:`read_frame`), among the files of a dump glob.
+
+    Notes
+    -----
+    One typed interface for every format, so that ``slitflow convert --to``, the dump
+    reader and :func:`read_any` treat a new format as they treat the built-in ones.
+
+    Examples
+    --------
+    >>> class Xyz(Format):
+    ...     name = "xyz"
+    ...     description = "XYZ atom list"
+    ...     def can_open_head(self, head):
+    ...         return head.split(b"\\n", 1)[0].strip().isdigit()
+    >>> fmt = Xyz()
+    >>> fmt.can_open_head(b"3\\nwater\\n"), fmt.readable, fmt.writable
+    (True, False, False)
     """
 
     name: ClassVar[str] = ""
@@ -137,16 +153,55 @@ class Format:
 
 
 def register_format(fmt: Format) -> Format:
-    """Register ``fmt`` under its :attr:`~Format.name`; a name taken already is a
-    :class:`~slitflow.registry.DuplicateNameError`. Returns ``fmt``."""
+    """Register a format under its :attr:`~Format.name`.
+
+    Parameters
+    ----------
+    fmt : Format
+        An instance of a :class:`Format` subclass.
+
+    Returns
+    -------
+    Format
+        ``fmt``.
+
+    Raises
+    ------
+    DuplicateNameError
+        The name is taken already: two modules claiming one name would make which one wins
+        depend on the import order.
+    TypeError
+        ``fmt`` is not a :class:`Format`.
+
+    Examples
+    --------
+    >>> register_format(get_format("h5"))
+    Traceback (most recent call last):
+    ...
+    slitflow.registry.DuplicateNameError: format 'h5' is registered twice
+    """
     if not isinstance(fmt, Format):
         raise TypeError(f"register_format takes a Format, not {type(fmt).__name__}")
     return FORMATS.register(fmt.name, fmt)
 
 
 def get_format(name: str) -> Format:
-    """The format registered as ``name`` (:class:`~slitflow.io.errors.UnknownFormatError`
-    naming the known ones otherwise).
+    """The format registered as ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A registered format (:data:`FORMATS`): ``lammps``, ``vtk``, ``stl``, ``pvd``, ``h5``.
+
+    Returns
+    -------
+    Format
+        The registered instance.
+
+    Raises
+    ------
+    UnknownFormatError
+        No format has that name; the message lists the known ones.
 
     Examples
     --------
@@ -215,17 +270,27 @@ def sniff(head: bytes) -> Format | None:
 
 
 def guess_format(path: str | os.PathLike) -> Format | None:
-    """The format of the file at ``path`` from its first bytes, or ``None`` if no registered
-    format claims it.
+    """The format of a file from its first bytes (xarray's ``guess_engine``).
+
+    Parameters
+    ----------
+    path : path
+        Any file; a ``.gz`` is looked at decompressed.
+
+    Returns
+    -------
+    Format or None
+        The first registered format whose :meth:`~Format.can_open` claims it, ``None`` if
+        none does (or the file cannot be read).
 
     Examples
     --------
-    >>> import tempfile
-    >>> with tempfile.NamedTemporaryFile("w", suffix=".txt") as f:
-    ...     _ = f.write("ITEM: TIMESTEP\\n0\\n")
-    ...     f.flush()
-    ...     guess_format(f.name).name
+    >>> guess_format("tests/data/liggghts_case/post/series.txt") is None
+    True
+    >>> guess_format("tests/data/liggghts_case/post/particles_0.dump").name
     'lammps'
+    >>> guess_format("tests/data/liggghts_case/meshes/barrier.stl").name
+    'stl'
     """
     try:
         head = read_head(path)
@@ -235,9 +300,30 @@ def guess_format(path: str | os.PathLike) -> Format | None:
 
 
 def read_any(path: str | os.PathLike) -> Iterable[Frame]:
-    """The frames of any file slitflow reads, by content: a slitflow HDF5 file, a LIGGGHTS
-    text dump (plain or gzip), a legacy VTK or STL dump. A file no format claims is read as a
-    text dump, whose reader then names its first line."""
+    """The frames of any file slitflow reads, by content.
+
+    Parameters
+    ----------
+    path : path
+        A slitflow HDF5 file, a LIGGGHTS text dump (plain or gzip), a legacy VTK or STL
+        dump, whatever its name.
+
+    Returns
+    -------
+    iterable of Frame
+        Its frames. A file no format claims is read as a text dump, whose reader then
+        names its first line in the error.
+
+    Raises
+    ------
+    UnknownFormatError
+        The file is of a format slitflow writes but does not read (``pvd``).
+
+    Examples
+    --------
+    >>> [fr.natoms for fr in read_any("tests/data/liggghts_case/post/particles_0.dump")]
+    [108]
+    """
     fmt = guess_format(path)
     if fmt is None:
         fmt = FORMATS["lammps"]

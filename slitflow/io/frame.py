@@ -38,13 +38,21 @@ class Frame:
     tilt:
         ``(3,)`` array ``xy xz yz`` for triclinic boxes, else ``None``.
     time:
-        Value of ``ITEM: TIME`` if the dump has it (LAMMPS ``dump_modify time yes``), else ``None``.
+        Value of ``ITEM: TIME`` if the dump has it (LAMMPS ``dump_modify time yes``), else
+        ``None``.
     source, line:
         File and 1-based line of the frame's ``ITEM: TIMESTEP`` (for messages).
     mesh_points, mesh_cells:
         Only for mesh dumps (``mesh/stl``, ``mesh/vtk``, ``mesh/gran/VTK``): the ``(P, 3)``
         vertices and the ``(natoms, k)`` vertex indices of each cell; the columns are then
         per cell (``x y z`` is the cell centroid).
+
+    Examples
+    --------
+    >>> from slitflow.io import read_frames
+    >>> fr = read_frames("tests/data/liggghts_case/post/particles_1000.dump")[0]
+    >>> fr.timestep, fr.natoms, fr.box.shape, fr["vx"].dtype, "radius" in fr
+    (1000, 108, (3, 2), dtype('float64'), True)
     """
 
     timestep: int

@@ -62,9 +62,26 @@ def _numeric_rows(path: Path, lines: list[tuple[int, str]], ncols: int | None, o
 def read_series(path: str | os.PathLike, *, on_error: str = "raise") -> pd.DataFrame:
     """Read a ``fix print`` series (``post/series.txt``) into a DataFrame sorted by ``step``.
 
-    Column names come from the first line. If rows carry more values than the header names
-    (a ``title`` that lists fewer names than the printed variables), the extra ones are named
-    ``col<k>``. ``step`` is ``int64``; a step printed twice (restart) keeps its last row.
+    Parameters
+    ----------
+    path : path
+        The series file.
+    on_error : {"raise", "warn", "ignore"}
+        A broken row: raise :class:`DumpFormatError` (file and line), or skip it and list it
+        in ``df.attrs["errors"]``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per printed step; columns named by the first line (``time`` [s], ``fx`` [N],
+        ``my`` [N m], ``passed_mass`` [kg], ...); extra values beyond the header are named
+        ``col<k>``. ``step`` is ``int64``; a step printed twice (restart) keeps its last row.
+
+    Examples
+    --------
+    >>> s = read_series("tests/data/liggghts_case/post/series.txt")
+    >>> list(s.columns[:5]), int(s["step"].iloc[-1])
+    (['step', 'time', 'fx', 'fy', 'fz'], 7000)
     """
     path = Path(path)
     raw = path.read_text(errors="replace").splitlines()
@@ -93,8 +110,24 @@ def read_series(path: str | os.PathLike, *, on_error: str = "raise") -> pd.DataF
 def read_passed(path: str | os.PathLike, *, on_error: str = "raise") -> pd.DataFrame:
     """Read the ``fix massflow/mesh ... file`` list of grains that crossed the gauge.
 
-    Returns columns :data:`PASSED_COLUMNS` (without ``time`` if the file has 8 columns, i.e. was
-    written without ``writeTime``); ``id`` is ``int64``. Rows keep file order (crossing order).
+    Parameters
+    ----------
+    path : path
+        The file (``post/passed_particles.txt``).
+    on_error : {"raise", "warn", "ignore"}
+        As for :func:`read_series`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns :data:`PASSED_COLUMNS` (without ``time`` if the file was written without
+        ``writeTime``); ``id`` is ``int64``; rows in crossing order.
+
+    Examples
+    --------
+    >>> p = read_passed("tests/data/liggghts_case/post/passed_particles.txt")
+    >>> len(p) > 0, "diameter" in p.columns
+    (True, True)
     """
     path = Path(path)
     raw = path.read_text(errors="replace").splitlines()

@@ -32,13 +32,34 @@ def _open_done(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def baseline_comparison(df: pd.DataFrame, base: pd.DataFrame) -> pd.DataFrame:
-    """One row per finished open-barrier case of ``df`` that has a finished open-barrier case
-    in ``base`` with the same slope, model, rolling, packing seed and open width (summed slit
-    width, within :data:`RTOL`), in :data:`COMPARISON_COLUMNS` order.
+    """Each finished open-barrier case beside the case of another study with the same opening.
 
-    ``open_over_r`` is the open width over the grain radius (S/r of the equivalent single
-    slit); ``F_max_ratio`` is F_max^N / F_max^N(baseline) and ``pct_not_retained_diff`` the
-    difference of %nr in percentage points. A case without a partner is left out.
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Metrics of the study (:func:`slitflow.metrics.compute_study`).
+    base : pandas.DataFrame
+        Metrics of the baseline study.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``comparison.csv``, :data:`COMPARISON_COLUMNS` order: one row per case of ``df`` with a
+        finished partner in ``base`` of the same slope, model, rolling, packing seed and open
+        width (summed slit width [m], within :data:`RTOL`). ``open_over_r`` is that width over
+        the grain radius, ``F_max_ratio`` is F_max^N / F_max^N(baseline) and
+        ``pct_not_retained_diff`` the difference of %nr in percentage points. A case without
+        a partner is left out.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> two = pd.read_csv("docs/reproduction/multislit_sp05/metrics.csv")
+    >>> one = pd.read_csv("docs/reproduction/paper/metrics.csv")
+    >>> baseline_comparison(two, one)[["case", "baseline_case"]].head(2)
+              case baseline_case
+    0  theta30_Sr3   theta30_Sr6
+    1  theta30_Sr4   theta30_Sr8
     """
     rows = []
     cand = _open_done(base)

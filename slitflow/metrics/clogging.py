@@ -151,12 +151,41 @@ def profile_interval(y, x, extra, estimate: float, deviance: float, level: float
 
 def logistic_fit(x, y, covariate=None, *, at=None, confidence: float = 0.95,
                  levels=LEVELS) -> LogisticFit:
-    """Fit logit P(clog) = b0 + b1 S/D (+ b2 covariate) to 0/1 outcomes ``y``.
+    """Fit logit P(clog) = b0 + b1 S/D (+ b2 covariate) to 0/1 outcomes.
 
-    The critical widths are evaluated at covariate value ``at`` (required with a covariate).
-    Perfect or quasi-complete separation in S/D (checked for the model without covariate, and
-    caught from statsmodels' PerfectSeparationWarning/Error for either) gives status
-    ``separated`` with :func:`separation_bracket` and no fitted interval.
+    Parameters
+    ----------
+    x : array_like
+        Relative opening S/D of each run [-].
+    y : array_like of {0, 1}
+        Clogged (1) or not (0).
+    covariate : array_like, optional
+        A second regressor, e.g. the slope [deg].
+    at : float, optional
+        The covariate value the critical widths are evaluated at (required with a covariate).
+    confidence : float
+        Level of the profile-likelihood intervals.
+    levels : sequence of float
+        P(clog) of the critical widths S_c/D reported (e.g. 0.5 and 0.9).
+
+    Returns
+    -------
+    LogisticFit
+        Status (``fitted``, ``separated``, ``one outcome``, ``no data``, ``failed``),
+        coefficients, deviances, AIC, McFadden R^2 and each critical width with its interval.
+
+    Notes
+    -----
+    Perfect or quasi-complete separation in S/D (checked for the model without covariate,
+    and caught from statsmodels' PerfectSeparationWarning/Error for either) gives status
+    ``separated`` with :func:`separation_bracket` and no fitted interval: the data then say
+    only between which widths the switch lies (``docs/design.md``).
+
+    Examples
+    --------
+    >>> fit = logistic_fit([2, 3, 4, 5, 6, 7, 8, 9], [1, 1, 1, 0, 1, 0, 0, 0])
+    >>> fit.status, fit.n, fit.n_clogged, 4 < fit.critical[0.5].estimate < 7
+    ('fitted', 8, 4, True)
     """
     if covariate is not None and at is None:
         raise ValueError("logistic_fit: a covariate needs the value `at` to evaluate S_c at")
@@ -236,9 +265,25 @@ def open_outcomes(metrics: pd.DataFrame) -> pd.DataFrame:
 
 @dataclass
 class SlopeFit:
-    """One fitted model evaluated at one slope: ``model`` is "per slope" (the cases of that
-    slope alone) or "slope covariate" (the cases of every slope in ``slopes``, the lowest and
-    highest taken, with slope as a covariate, evaluated at ``slope``)."""
+    """One fitted clogging model evaluated at one slope.
+
+    Attributes
+    ----------
+    slope : float
+        The slope it is evaluated at [deg].
+    model : str
+        "per slope" (the cases of that slope alone) or "slope covariate" (the cases of every
+        slope in ``slopes``, with slope as a covariate).
+    fit : LogisticFit
+        The fit (:func:`logistic_fit`).
+    slopes : (float, float)
+        Lowest and highest slope of the covariate fit's cases (NaN for a per-slope fit).
+
+    Examples
+    --------
+    >>> SlopeFit(40.0, "per slope", LogisticFit()).fit.status
+    'no data'
+    """
 
     slope: float
     model: str
@@ -248,10 +293,31 @@ class SlopeFit:
 
 def slope_fits(metrics: pd.DataFrame, confidence: float = 0.95,
                covariate_slopes: tuple[float, float] | None = None) -> list[SlopeFit]:
-    """The per-slope fit of every slope, then, where more than one slope lies within
-    ``covariate_slopes`` (lowest, highest; None: all), the slope-covariate fit over those
-    slopes evaluated at each of them: the fits the design table lists and the design chart
-    draws."""
+    """The fitted clogging models of a study, each evaluated at one slope.
+
+    Parameters
+    ----------
+    metrics : pandas.DataFrame
+        Metrics rows (``metrics.csv``, or pooled with ``--pool``).
+    confidence : float
+        Level of the critical widths' intervals.
+    covariate_slopes : (float, float), optional
+        Lowest and highest slope [deg] of the slope-covariate fit (None: all slopes).
+
+    Returns
+    -------
+    list of SlopeFit
+        The per-slope fit of every slope, then, where more than one slope lies within
+        ``covariate_slopes``, the slope-covariate fit over those slopes evaluated at each of
+        them: the fits the design table lists and the design chart draws.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> fits = slope_fits(pd.read_csv("docs/reproduction/paper/metrics.csv"))
+    >>> sorted({f.model for f in fits}), [f.slope for f in fits][:3]
+    (['per slope', 'slope covariate'], [10.0, 20.0, 30.0])
+    """
     o = open_outcomes(metrics)
     out = [SlopeFit(slope, "per slope",
                     logistic_fit(g["S_over_D"], g["clogged"], confidence=confidence),
@@ -278,8 +344,31 @@ def fits_table(fits: list[SlopeFit]) -> pd.DataFrame:
 
 def fits_per_slope(metrics: pd.DataFrame, confidence: float = 0.95,
                    covariate_slopes: tuple[float, float] | None = None) -> pd.DataFrame:
-    """One row per slope for the per-slope fit (``model = "per slope"``) and one per slope for
-    the pooled fit with slope as a covariate (``model = "slope covariate"``)."""
+    """The clogging fits of a study as a table, one row per slope and model.
+
+    Parameters
+    ----------
+    metrics : pandas.DataFrame
+        Metrics rows (``metrics.csv``, or pooled).
+    confidence : float
+        Level of the critical widths' intervals.
+    covariate_slopes : (float, float), optional
+        Lowest and highest slope [deg] of the slope-covariate fit (None: all slopes).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The "slope" rows of ``design.csv``: ``model`` ("per slope" or "slope covariate"),
+        ``slope`` [deg], the fit's status, coefficients and ``Sc_over_D_50``/``_90`` with
+        their intervals.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> t = fits_per_slope(pd.read_csv("docs/reproduction/paper/metrics.csv"))
+    >>> list(t["model"].unique())
+    ['per slope', 'slope covariate']
+    """
     return fits_table(slope_fits(metrics, confidence, covariate_slopes))
 
 
@@ -296,7 +385,26 @@ def clog_survival(t_end, t_clog, clogged) -> pd.DataFrame:
 
 
 def survival_per_cell(metrics: pd.DataFrame) -> dict[tuple[float, float], pd.DataFrame]:
-    """:func:`clog_survival` per (slope, S/D) cell of the finished open-barrier cases."""
+    """Kaplan-Meier curves of the time to clog, per (slope, S/D) cell.
+
+    Parameters
+    ----------
+    metrics : pandas.DataFrame
+        Metrics rows; the finished open-barrier cases are used.
+
+    Returns
+    -------
+    dict of (float, float) to pandas.DataFrame
+        (slope [deg], S/D) -> :func:`clog_survival` of its runs: time [s], survival, se,
+        n_risk, n_events; a run not clogged is right-censored at its end time.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> cells = survival_per_cell(pd.read_csv("docs/reproduction/paper/metrics.csv"))
+    >>> (40.0, 3.0) in cells, list(cells[(40.0, 3.0)].columns)
+    (True, ['time', 'survival', 'se', 'n_risk', 'n_events'])
+    """
     o = open_outcomes(metrics)
     return {(s, x): clog_survival(g["t_end"], g["t_clog"], g["clogged"])
             for (s, x), g in o.groupby(["slope", "S_over_D"], sort=True)}

@@ -58,6 +58,29 @@ def moving_average(t: np.ndarray, y: np.ndarray, window: float) -> np.ndarray:
 
 @dataclass
 class ForceMetrics:
+    """The force and moment metrics of one case (paper Section 3, ``docs/metrics.md``).
+
+    Attributes
+    ----------
+    t0 : float
+        First arrival at the barrier [s].
+    F_max_N, t_peak, t_lag : float
+        Peak normal force on the barrier [N], its time [s] and t_peak - t0 [s].
+    F_max_N_ma, t_peak_ma, t_lag_ma : float
+        The same of the moving average of the force [N], [s], [s].
+    M_max_x, M_max_over : float
+        Peak |moment| about the x axis and the overturning peak |moment| about y, at the
+        barrier's reference point [N m].
+    F_st_N : float
+        Static force at the end of the run [N] (mean over the final window).
+
+    Examples
+    --------
+    >>> m = ForceMetrics(1.0, 3000.0, 1.2, 0.2, 2500.0, 1.3, 0.3, 900.0, 800.0, 1500.0)
+    >>> m.F_over_Fst
+    2.0
+    """
+
     t0: float
     F_max_N: float
     t_peak: float

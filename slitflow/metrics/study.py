@@ -77,8 +77,35 @@ def table_source(study_dir: Path, cfg: MetricsConfig):
 
 def compute_study(study_dir: str | Path, cfg: MetricsConfig = DEFAULT,
                   progress=None) -> tuple[pd.DataFrame, dict[str, CaseResult]]:
-    """Metrics of every case of a study or archive (one row each, ``COLUMNS`` order), F/F0
-    filled in. A case whose inputs are missing or unusable gets a row with the reason."""
+    """The paper's metrics of every case of a study or archive, one row each.
+
+    Parameters
+    ----------
+    study_dir : path
+        A run study folder (its dumps are parsed) or an archive (its stored tables are read).
+    cfg : MetricsConfig
+        The metric settings (``docs/metrics.md``; the ``slitflow report`` options).
+    progress : callable, optional
+        Called with each case id before the case is computed.
+
+    Returns
+    -------
+    metrics : pandas.DataFrame
+        ``metrics.csv``: one row per case in :data:`COLUMNS` order (SI: N, N m, kg, s), F/F0
+        filled in from the closed barrier of the same slope.
+    results : dict of str to CaseResult
+        Per case id: the row, the arch, the series and the flags.
+
+    Notes
+    -----
+    A case whose inputs are missing or unusable gets a row with the reason rather than
+    stopping the study: one damaged case never hides the others.
+
+    Examples
+    --------
+    >>> metrics, results = compute_study("docs/reproduction/multislit_sp05")  # doctest: +SKIP
+    >>> metrics[["case", "slit_count", "pct_not_retained"]]  # doctest: +SKIP
+    """
     study_dir = Path(study_dir)
     study = load_manifest(study_dir)
     load = table_source(study_dir, cfg)
@@ -165,9 +192,29 @@ def replicate_keys(df: pd.DataFrame) -> list[tuple]:
 
 
 def replicate_summary(df: pd.DataFrame, cfg: MetricsConfig = DEFAULT) -> pd.DataFrame:
-    """Per (slope, S/r, closed, model, rolling, swept fields): n, mean/std of each metric,
-    clogging probability (jammed replicates / finished replicates) with its Wilson interval
-    (open barriers only)."""
+    """The replicates of a study pooled: one row per set of cases that differ only in the seed.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Metrics rows (:func:`compute_study`, or ``metrics.csv`` read back).
+    cfg : MetricsConfig
+        The settings (its ``confidence`` is the Wilson interval's).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``replicates.csv``: per (slope, S/r, slit layout, closed, model, rolling, swept
+        fields): ``n``, ``<metric>_mean`` and ``<metric>_std``, and for open barriers the
+        clogging probability (jammed / finished replicates) with its Wilson interval.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> summary = replicate_summary(pd.read_csv("docs/reproduction/paper/metrics.csv"))
+    >>> len(summary), int(summary["n"].max())
+    (50, 1)
+    """
     done = _with_layout(df[df["state"] == "done"].copy())
     if done.empty:
         return pd.DataFrame()

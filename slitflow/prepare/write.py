@@ -29,6 +29,23 @@ STUDY_TOML = STUDY_FILES["study_toml"]
 
 @dataclass
 class PrepareResult:
+    """What :func:`prepare` did.
+
+    Attributes
+    ----------
+    out : Path
+        The study folder.
+    written, unchanged, replaced : list of str
+        Case ids written anew, left as they were (same input hash), and replaced.
+    cases : list of CaseFiles
+        Every case's files in memory (:class:`slitflow.prepare.case.CaseFiles`).
+
+    Examples
+    --------
+    >>> PrepareResult(Path("runs/s")).written
+    []
+    """
+
     out: Path
     written: list[str] = field(default_factory=list)
     unchanged: list[str] = field(default_factory=list)
@@ -62,7 +79,40 @@ def study_manifest(study: dict, cases: list[CaseFiles]) -> dict:
 
 
 def prepare(study: dict, out: Path, force: bool = False, dry_run: bool = False) -> PrepareResult:
-    """Build every case in memory, then write the study folder (unless ``dry_run``)."""
+    """Build every case in memory, then write the study folder (unless ``dry_run``).
+
+    Parameters
+    ----------
+    study : dict
+        A resolved study (:func:`slitflow.study.load_study`).
+    out : path
+        The study folder to write (created if missing).
+    force : bool
+        Replace case folders whose inputs changed even when they hold run output.
+    dry_run : bool
+        Build and check every case, write nothing.
+
+    Returns
+    -------
+    PrepareResult
+        The folder, the cases written, unchanged and replaced, and each case's files.
+
+    Notes
+    -----
+    Every case is built and hashed before anything is written, so a study that fails to build
+    leaves no half-written folder; a case whose input hash is what is on disk is left alone
+    (its run output stays valid).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from slitflow.study import load_study
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     res = prepare(load_study(preset="smoke"), Path(tmp) / "smoke", dry_run=True)
+    >>> [cf.case_id for cf in res.cases], res.written
+    (['theta40_closed', 'theta40_Sr4'], ['theta40_closed', 'theta40_Sr4'])
+    """
     cases = [build_case(c) for c in expand(study)]
     result = PrepareResult(out=out, cases=cases)
     conflicts = []

@@ -49,10 +49,27 @@ def case_table(metrics: pd.DataFrame) -> pd.DataFrame:
 
 @dataclass
 class DesignTables:
-    """The design part of a report: ``fits`` (one row per slope and model, the "slope" rows of
-    design.csv), ``models`` (the fitted :class:`~slitflow.metrics.clogging.SlopeFit` objects
-    behind those rows, which the design chart draws), ``cases`` (the per-case numbers) and
-    ``csv`` (both tables stacked with a ``level`` column, "slope" or "case")."""
+    """The design part of a report.
+
+    Attributes
+    ----------
+    fits : pandas.DataFrame
+        One row per slope and model: the "slope" rows of ``design.csv``.
+    models : list of SlopeFit
+        The fitted models behind those rows, which the design chart draws.
+    cases : pandas.DataFrame
+        The per-case design numbers.
+    csv : pandas.DataFrame
+        Both tables stacked with a ``level`` column, "slope" or "case": ``design.csv``.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from slitflow.metrics.config import DEFAULT
+    >>> t = design_table(pd.read_csv("docs/reproduction/paper/metrics.csv"), DEFAULT)
+    >>> sorted(t.csv["level"].unique()), len(t.cases)
+    (['case', 'slope'], 50)
+    """
 
     fits: pd.DataFrame
     models: list[clogging.SlopeFit]
@@ -61,8 +78,29 @@ class DesignTables:
 
 
 def design_table(metrics: pd.DataFrame, cfg: MetricsConfig) -> DesignTables:
-    """The per-slope fits and the per-case numbers of ``metrics``, fitted once for the table,
-    the report section and the design chart."""
+    """The per-slope fits and the per-case numbers of a study, fitted once for the table, the
+    report section and the design chart.
+
+    Parameters
+    ----------
+    metrics : pandas.DataFrame
+        Metrics rows (``metrics.csv``, pooled with the ``--pool`` studies).
+    cfg : MetricsConfig
+        The settings (confidence, ``covariate_slopes``, ``clog_min_retained``).
+
+    Returns
+    -------
+    DesignTables
+        ``fits``, ``models``, ``cases`` and ``design.csv`` as ``csv``.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from slitflow.metrics.config import DEFAULT
+    >>> t = design_table(pd.read_csv("docs/reproduction/paper/metrics.csv"), DEFAULT)
+    >>> len(t.models) == len(t.fits)
+    True
+    """
     models = clogging.slope_fits(metrics, cfg.confidence, cfg.covariate_slopes)
     fits = clogging.fits_table(models).reindex(columns=FIT_COLUMNS)
     cases = case_table(metrics)

@@ -260,7 +260,39 @@ def resolve_mesh_path(study: dict, base: Path) -> None:
 
 
 def load_study(path: str | Path | None = None, preset: str | None = None) -> dict:
-    """Resolve a study from a file and/or a preset name (the public entry point)."""
+    """Resolve a study from a file and/or a preset name (the public entry point).
+
+    Parameters
+    ----------
+    path : path, optional
+        A study file (TOML, ``docs/study-file.md``); a relative ``barrier.mesh`` in it is taken
+        relative to the file's folder.
+    preset : str, optional
+        A preset (``slitflow prepare --list-presets``) the file's fields override.
+
+    Returns
+    -------
+    dict
+        The resolved study: one table per section, every field present and checked, in SI
+        units (lengths in m, times in s, angles in deg).
+
+    Raises
+    ------
+    StudyError
+        Every problem of the file at once, one line each naming the field.
+
+    Notes
+    -----
+    Layers: the schema defaults (Table 1 of the paper), then the preset, then the file, so a
+    file only says what differs. Nothing is written; :func:`slitflow.prepare.prepare` writes
+    the case folders of the result.
+
+    Examples
+    --------
+    >>> study = load_study(preset="smoke")
+    >>> study["particles"]["diameter"], study["sweep"]["slopes"]
+    (0.1, [40.0])
+    """
     text = None
     source = f"preset {preset}" if preset else "study"
     if path is not None:

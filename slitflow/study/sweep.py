@@ -45,8 +45,30 @@ def seeds(study: dict) -> list[int]:
 def expand(study: dict) -> list[dict[str, Any]]:
     """All cases of a resolved study, each a full parameter set plus a ``case`` section.
 
+    Parameters
+    ----------
+    study : dict
+        A resolved study (:func:`~slitflow.study.load_study`).
+
+    Returns
+    -------
+    list of dict
+        One dict per case, in study order: every section of the study and ``case`` (id,
+        slope [deg], slit width S [m], S/r, closed, replicate, seed, model, rolling, the
+        swept fields' values).
+
+    Notes
+    -----
     The outlet widths are taken at each ``sweep.fields`` point, as if its values were written
-    in their sections: with ``slit_over_r`` and a swept diameter, S/r stays and S follows D."""
+    in their sections: with ``slit_over_r`` and a swept diameter, S/r stays and S follows D.
+
+    Examples
+    --------
+    >>> from slitflow.study import load_study
+    >>> cases = expand(load_study(preset="smoke"))
+    >>> [c["case"]["id"] for c in cases]
+    ['theta40_closed', 'theta40_Sr4']
+    """
     sw = study["sweep"]
     models = sw["model"] or [study["contact"]["model"]]
     rollings = sw["rolling"] or [study["contact"]["rolling"]]

@@ -146,14 +146,36 @@ class Study:
 
     @classmethod
     def from_dict(cls, data: dict, *, fill_defaults: bool = False) -> Study:
-        """The typed view of a resolved study dict (``load_study``); :class:`StudyError` names
-        any section or field that is missing or not in the schema.
+        """The typed view of a resolved study dict (:func:`~slitflow.study.load_study`).
 
-        ``fill_defaults``: a field the dict lacks takes its schema default. This is the policy
-        for a ``case.json`` or archive written by an older slitflow: every field added since
-        defaults to the behaviour from before it existed (the preset deck hashes pin that), so
-        the default is what that case ran with. A field the schema does not know is still an
-        error."""
+        Parameters
+        ----------
+        data : dict
+            A resolved study (or a case: see :meth:`Case.from_dict`).
+        fill_defaults : bool
+            A field the dict lacks takes its schema default: the policy for a ``case.json``
+            or archive written by an older slitflow, where every field added since defaults
+            to the behaviour from before it existed (the preset deck hashes pin that).
+
+        Returns
+        -------
+        Study
+            One frozen dataclass per section, one attribute per field (units in the
+            field's metadata).
+
+        Raises
+        ------
+        StudyError
+            A section or field is missing, or not in the schema (an unknown field is an
+            error even with ``fill_defaults``).
+
+        Examples
+        --------
+        >>> from slitflow.study import load_study
+        >>> s = Study.from_dict(load_study(preset="smoke"))
+        >>> s.run.end_time > 0, s.particles.diameter
+        (True, 0.1)
+        """
         extra = sorted(set(data) - set(SECTIONS) - {"case"})
         if extra:
             raise StudyError([f"[{k}]: unknown section" for k in extra])
@@ -173,6 +195,27 @@ class Case(Study):
 
     @classmethod
     def from_dict(cls, data: dict, *, fill_defaults: bool = False) -> Case:
+        """The typed view of one case (an item of :func:`~slitflow.study.expand`).
+
+        Parameters
+        ----------
+        data : dict
+            A case: the study's sections plus ``case``.
+        fill_defaults : bool
+            As for :meth:`Study.from_dict` (a ``case.json`` of an older slitflow).
+
+        Returns
+        -------
+        Case
+            The sections of :class:`Study` and ``case`` (:class:`CaseSection`).
+
+        Examples
+        --------
+        >>> from slitflow.study import expand, load_study
+        >>> c = Case.from_dict(expand(load_study(preset="smoke"))[1])
+        >>> c.case.id, c.case.slope, c.case.slit_over_r
+        ('theta40_Sr4', 40.0, 4.0)
+        """
         base = Study.from_dict(data, fill_defaults=fill_defaults)
         case = _section(CaseSection, data.get("case"), "case")
         return cls(**{s: getattr(base, s) for s in SECTIONS}, case=case)

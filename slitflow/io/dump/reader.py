@@ -382,13 +382,32 @@ def iter_frames(paths, *, on_error: OnError = "raise", columns: Sequence[str] | 
                 threads: int | None = None, sort: bool = True) -> DumpReader:
     """Iterate over the frames of LIGGGHTS dumps, streaming (bounded memory).
 
-    ``paths`` is a file, a glob or a list of them; see :class:`DumpReader` for the options.
+    Parameters
+    ----------
+    paths : path, glob or sequence of them
+        Dump files, ordered by the step in their names (:func:`resolve_dump_paths`); text
+        dumps (plain or gzip), legacy VTK or STL, told apart by content.
+    on_error : {"raise", "warn", "ignore"}
+        A broken frame: raise after the good frames before it, or record it in
+        ``reader.errors`` (and warn) and go on with the next frame.
+    columns : sequence of str, optional
+        Only these columns (a missing one is a ``KeyError``).
+    threads : int, optional
+        Parser threads (default: up to 2).
+    sort : bool
+        Order the files by the integers in their names.
 
-    >>> for fr in iter_frames("post/particles_*.dump"):          # doctest: +SKIP
-    ...     print(fr.timestep, fr.natoms, fr["x"].mean())
+    Returns
+    -------
+    DumpReader
+        Iterable of :class:`Frame`; its ``errors`` and ``notes`` fill as it reads.
 
-    Returns the :class:`DumpReader` (iterable; its ``errors`` list is filled with
-    ``on_error="warn"``).
+    Examples
+    --------
+    >>> for fr in iter_frames("tests/data/liggghts_case/post/particles_*.dump"):
+    ...     print(fr.timestep, fr.natoms, round(float(fr["x"].mean()), 3))
+    ...     break
+    0 108 1.0
     """
     return DumpReader(paths, on_error=on_error, columns=columns, threads=threads, sort=sort)
 

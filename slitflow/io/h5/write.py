@@ -340,17 +340,50 @@ def write_case_h5(case_dir: str | os.PathLike, out: str | os.PathLike | None = N
                   dump_glob: str = CASE_FILES["dump"], timestep: float | None = None,
                   on_error: str = "warn", compression: str | None = "lzf",
                   force: bool = False) -> H5Summary:
-    """Parse one case folder (docs/case-folder.md) into ``<case>/case.h5``, incrementally.
+    """Parse one case folder (``docs/case-folder.md``) into ``<case>/case.h5``, incrementally.
 
-    Reads ``post/particles_*.dump``, ``post/series.txt``, ``post/passed_particles.txt`` and
-    ``case.json`` (all optional: a case that has not run yet gives an empty file). The time of a
-    frame is ``step * timestep``, with ``timestep`` from the argument, else
-    ``case.json: derived.timestep``, else the series' ``time/step``.
+    Parameters
+    ----------
+    case_dir : path
+        The case folder: ``post/particles_*.dump``, ``post/series.txt``,
+        ``post/passed_particles.txt`` and ``case.json`` are read (all optional: a case that
+        has not run yet gives an empty file).
+    out : path, optional
+        The file to write (default ``<case>/case.h5``).
+    dump_glob : str
+        The dumps, relative to the case folder.
+    timestep : float, optional
+        LIGGGHTS timestep [s]; time = step x timestep. Default ``derived.timestep`` of
+        ``case.json``, else the series' time / step.
+    on_error : {"warn", "raise", "ignore"}
+        A corrupt or truncated file: keep the frames before the error, store it (file,
+        line, reason) in the ``errors`` attribute and set ``flagged`` (no Python warning is
+        emitted; the caller prints :attr:`H5Summary.errors`), or raise.
+    compression : str or None
+        HDF5 compression of the large datasets.
+    force : bool
+        Parse everything again instead of copying the frames of unchanged dumps.
 
-    With the default ``on_error="warn"`` a corrupt or truncated file does not stop the report
-    (no Python warning is emitted; the caller prints :attr:`H5Summary.errors`):
-    the frames before the error are kept, the error (file, line, reason) is stored in the
-    ``errors`` attribute and ``flagged`` is set; :attr:`H5Summary.flagged` tells the caller.
+    Returns
+    -------
+    H5Summary
+        The file, frames and rows written, files parsed and reused, errors and notes.
+
+    Notes
+    -----
+    The new file is written next to the old one and moved into place, so a reader never
+    sees half a file; the frames of dumps whose size and time are unchanged are copied
+    from the old file, and an up-to-date file is left alone.
+
+    Examples
+    --------
+    >>> import shutil, tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     case = shutil.copytree("tests/data/liggghts_case", Path(tmp) / "case")
+    ...     s = write_case_h5(case)
+    ...     s.n_frames, s.path.name, write_case_h5(case).up_to_date
+    (8, 'case.h5', True)
     """
     case = Path(case_dir)
     folder = CaseFolder(case)

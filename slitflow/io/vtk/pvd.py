@@ -246,9 +246,31 @@ def write_pvd(frames: Iterable[Frame], out_dir: str | os.PathLike, *,
 
 def write_case_pvd(case_dir: str | os.PathLike, out: str | os.PathLike | None = None
                    ) -> PvdSummary:
-    """ParaView series of one case: from ``case.h5`` (written if missing) and the barrier STL.
+    """The ParaView series of one case: its frames (from ``case.h5``, written if missing or
+    out of date) and the barrier.
 
-    Output goes to ``<case>/paraview/`` by default; see the module docstring for the files.
+    Parameters
+    ----------
+    case_dir : path
+        The case folder.
+    out : path, optional
+        The output folder (default ``<case>/paraview/``); the files are in the module
+        docstring and ``docs/paraview.md``.
+
+    Returns
+    -------
+    PvdSummary
+        The ``.pvd`` written, the number of steps, their times [s] and points per step.
+
+    Examples
+    --------
+    >>> import shutil, tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     case = shutil.copytree("tests/data/liggghts_case", Path(tmp) / "case")
+    ...     s = write_case_pvd(case)
+    ...     s.pvd.name, s.n_steps, s.times[1]
+    ('case.pvd', 8, 0.05)
     """
     from slitflow.io.h5 import iter_h5_frames, write_case_h5
 
