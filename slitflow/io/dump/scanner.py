@@ -274,26 +274,7 @@ def read_header(sc: FileScanner) -> dict | None:
             if meta["natoms"] < 0:
                 raise DumpFormatError(sc.path, sc.line - 1, "negative number of atoms")
         elif item.startswith("BOX BOUNDS"):
-            flags = item[len("BOX BOUNDS"):].split()
-            triclinic = flags[:3] == ["xy", "xz", "yz"]
-            meta["boundary"] = " ".join(flags[3:] if triclinic else flags)
-            rows = []
-            for _ in range(3):
-                got = sc.readline()
-                if got is None:
-                    raise DumpFormatError(sc.path, sc.line, "file ends inside BOX BOUNDS")
-                try:
-                    rows.append([float(t) for t in got[0].split()])
-                except ValueError:
-                    raise DumpFormatError(sc.path, got[1],
-                                          f"bad box bounds line {_show(got[0])}") from None
-                if len(rows[-1]) != (3 if triclinic else 2):
-                    raise DumpFormatError(sc.path, got[1],
-                                          f"bad box bounds line {_show(got[0])}")
-            b = np.array(rows)
-            meta["box"] = b[:, :2].copy()
-            if triclinic:
-                meta["tilt"] = b[:, 2].copy()
+            _box_bounds(sc, item[len("BOX BOUNDS"):].split(), meta)
         elif item == "TIME":
             got = sc.readline()
             try:
@@ -312,6 +293,29 @@ def read_header(sc: FileScanner) -> dict | None:
             return meta
         else:
             raise DumpFormatError(sc.path, no, f"unknown header item {_show(ln)}")
+
+
+def _box_bounds(sc: FileScanner, flags: list[str], meta: dict) -> None:
+    """The three lines after ``ITEM: BOX BOUNDS`` into ``meta`` (``box``, ``boundary`` and,
+    for a triclinic box, ``tilt``)."""
+    triclinic = flags[:3] == ["xy", "xz", "yz"]
+    meta["boundary"] = " ".join(flags[3:] if triclinic else flags)
+    rows = []
+    for _ in range(3):
+        got = sc.readline()
+        if got is None:
+            raise DumpFormatError(sc.path, sc.line, "file ends inside BOX BOUNDS")
+        try:
+            rows.append([float(t) for t in got[0].split()])
+        except ValueError:
+            raise DumpFormatError(sc.path, got[1],
+                                  f"bad box bounds line {_show(got[0])}") from None
+        if len(rows[-1]) != (3 if triclinic else 2):
+            raise DumpFormatError(sc.path, got[1], f"bad box bounds line {_show(got[0])}")
+    b = np.array(rows)
+    meta["box"] = b[:, :2].copy()
+    if triclinic:
+        meta["tilt"] = b[:, 2].copy()
 
 
 def _int_line(sc: FileScanner, what: str) -> int:
