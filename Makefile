@@ -1,6 +1,7 @@
 # slitflow: two commands on a fresh Debian 12 machine.
 #   make demo   installs what is missing, then prepares, runs and reports the demo study
 #   make test   installs what is missing, then runs ruff and the test suite
+#   make docs   rewrites the write-ups (docs/reproduction.md, docs/design.md) from the archives
 # Root installs Debian packages directly; other users need sudo.
 
 VENV    ?= .venv
@@ -14,7 +15,7 @@ DEB_PKGS := liggghts openmpi-bin
 # headless browser tests/test_report_browser.py opens report.html in.
 TEST_DEB_PKGS := python3-paraview xvfb xauth slurm-wlm munge chromium
 
-.PHONY: demo test deps debs test-debs install-debs venv clean
+.PHONY: demo test docs deps debs test-debs install-debs venv clean
 
 deps: debs venv
 
@@ -46,6 +47,10 @@ demo: deps
 	$(VENV)/bin/slitflow run runs/demo
 	$(VENV)/bin/slitflow report runs/demo
 	@echo "demo report: runs/demo/report.md (ParaView: runs/demo/<case>/paraview/case.pvd)"
+
+# docs/reproduction.md and docs/design.md rendered from docs/writeup/ and the archives
+docs: venv
+	$(VENV)/bin/python -m slitflow.writeup
 
 test: deps test-debs
 	$(VENV)/bin/ruff check .
