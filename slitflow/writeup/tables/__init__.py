@@ -3,9 +3,13 @@
 One module per table: ``halt_form`` (the paper cases under the two halt forms), ``graded``
 (the graded study beside its monodisperse counterparts), ``design_cells`` (the design
 replicates cell by cell and the fits of the two clogging readings). A template calls them as
-``tables.halt_form(A)``.
+``tables.halt_form(A)``; the modules ``replicates`` (the replicate runs seed by seed, the runs
+the end time stopped, the covariate model refitted) and ``two_slits`` (the two-slit barriers
+beside one slit of S and one of S/2) as ``tables.replicates.replicate_table(A)``.
 """
 
+from slitflow.writeup.tables import replicates as replicates
+from slitflow.writeup.tables import two_slits as two_slits
 from slitflow.writeup.tables.design_cells import design_cells, design_fits
 from slitflow.writeup.tables.graded import graded
 from slitflow.writeup.tables.halt_form import halt_form
