@@ -9,6 +9,8 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+import statsmodels.api as sm
+from scipy import stats
 
 from slitflow.metrics import clogging
 
@@ -73,6 +75,30 @@ def test_slope_covariate_model_recovers_the_shift_of_the_critical_width():
         assert f.status == "fitted" and c.low < true < c.high, (theta, c)
     with pytest.raises(ValueError, match="covariate"):
         clogging.logistic_fit(x, y, s)   # a covariate needs the value to evaluate at
+
+
+def test_slope_coefficient_interval_and_likelihood_ratio_test():
+    x, y, s = _synthetic(8.0, -3.0, 7, reps=30, slope_coef=0.15, slopes=(30.0, 40.0))
+    f = clogging.logistic_fit(x, y, s, at=30.0)
+    b2 = f.params["covariate"]
+    assert f.covariate_low < 0.15 < f.covariate_high and f.covariate_low < b2 < f.covariate_high
+    yf = y.astype(float)
+    exog = np.column_stack([np.ones_like(x), x])
+    for end in (f.covariate_low, f.covariate_high):   # where the deviance rises by chi2_1(0.95)
+        d = clogging._offset_deviance(yf, exog, end * (s - 30.0))
+        assert d - f.deviance == pytest.approx(3.841, abs=1e-3)
+    # the likelihood-ratio test, by hand from the model without slope
+    reduced = sm.GLM(yf, exog, family=sm.families.Binomial()).fit().deviance
+    assert f.covariate_p_lr == pytest.approx(stats.chi2.sf(reduced - f.deviance, 1))
+    # one likelihood: 0 lies outside the 95 % interval exactly when p < 0.05
+    assert (f.covariate_p_lr < 0.05) == (not f.covariate_low < 0 < f.covariate_high)
+    row = clogging.fits_table([clogging.SlopeFit(30.0, "slope covariate", f)]).iloc[0]
+    assert row["b_covariate_low"] == f.covariate_low and row["b_covariate_p_lr"] < 0.05
+    # without slope in the data-generating model the test does not reject (this seed)
+    x, y, s = _synthetic(8.0, -3.0, 8, reps=30, slope_coef=0.0, slopes=(30.0, 40.0))
+    g = clogging.logistic_fit(x, y, s, at=30.0)
+    assert g.covariate_p_lr > 0.05 and g.covariate_low < 0 < g.covariate_high
+    assert math.isnan(clogging.logistic_fit(x, y).covariate_p_lr)
 
 
 def test_prediction_band_contains_the_fit_and_stays_in_0_1():

@@ -12,6 +12,12 @@ Why these methods:
   The profile interval is the set of x_p the data do not reject at the chosen level (likelihood
   ratio against chi2(1)); it is invariant to the parametrisation and is open (inf) on a side
   the data do not bound, which is the honest answer with few replicates.
+* **The slope coefficient** of the model with slope as a covariate, with its profile-likelihood
+  interval and the likelihood-ratio test against the same data fitted without slope
+  (deviance difference against chi2(1)): the interval and the test come from one likelihood,
+  so the interval excludes 0 exactly when p < 1 - confidence. The log-likelihood of a logistic
+  GLM is concave in its coefficients, so the profile of one coefficient is convex and its set
+  is one interval (open on a side the data do not bound).
 * **Separation**: when one width threshold splits clogged from free runs (complete, or
   quasi-complete with one mixed width), the maximum-likelihood slope is infinite and any fitted
   interval is fake. Then the result is the bracket between the largest always-clogging and the
@@ -62,13 +68,23 @@ class LogisticFit:
     mcfadden_r2: float = math.nan
     bracket: tuple[float, float] = (math.nan, math.nan)
     critical: dict[float, CriticalWidth] = field(default_factory=dict)
+    #: Profile-likelihood interval of the covariate's coefficient [per covariate unit] and the
+    #: likelihood-ratio p-value against the model without the covariate (NaN without one).
+    covariate_low: float = math.nan
+    covariate_high: float = math.nan
+    covariate_p_lr: float = math.nan
 
     def summary(self) -> dict:
         out = {k: v for k, v in asdict(self).items()
-               if k not in ("params", "cov", "critical", "bracket")}
+               if k not in ("params", "cov", "critical", "bracket", "covariate_low",
+                            "covariate_high", "covariate_p_lr")}
         out["bracket_low"], out["bracket_high"] = self.bracket
         for name, v in self.params.items():
             out[f"b_{name}"] = v
+        if "covariate" in self.params:
+            out["b_covariate_low"], out["b_covariate_high"] = \
+                self.covariate_low, self.covariate_high
+            out["b_covariate_p_lr"] = self.covariate_p_lr
         for lev, c in self.critical.items():
             tag = f"{round(100 * lev)}"
             out[f"Sc_over_D_{tag}"], out[f"Sc_over_D_{tag}_low"], out[f"Sc_over_D_{tag}_high"] = \
@@ -109,11 +125,8 @@ def _glm(y, exog, offset=None):
         return sm.GLM(y, exog, family=sm.families.Binomial(), offset=offset).fit()
 
 
-def _profile_deviance(y, x, extra, xc: float, level: float) -> float:
-    """Deviance of the model constrained to P(clog) = level at S/D = xc (and at the covariate
-    values ``extra`` is centred on): logit P = logit(level) + b1 (x - xc) + b2 . extra."""
-    exog = np.column_stack([x - xc] + ([extra] if extra is not None else []))
-    offset = np.full(len(y), _logit(level))
+def _offset_deviance(y, exog, offset) -> float:
+    """Deviance of the GLM with a fixed offset; inf where it cannot be fitted (separated)."""
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -122,6 +135,13 @@ def _profile_deviance(y, x, extra, xc: float, level: float) -> float:
     except (PerfectSeparationError, np.linalg.LinAlgError, ValueError):
         return math.inf
     return dev if math.isfinite(dev) else math.inf
+
+
+def _profile_deviance(y, x, extra, xc: float, level: float) -> float:
+    """Deviance of the model constrained to P(clog) = level at S/D = xc (and at the covariate
+    values ``extra`` is centred on): logit P = logit(level) + b1 (x - xc) + b2 . extra."""
+    exog = np.column_stack([x - xc] + ([extra] if extra is not None else []))
+    return _offset_deviance(y, exog, np.full(len(y), _logit(level)))
 
 
 def profile_interval(y, x, extra, estimate: float, deviance: float, level: float,
@@ -147,6 +167,43 @@ def profile_interval(y, x, extra, estimate: float, deviance: float, level: float
             inner, step = outer, step * 1.5
         ends.append(sign * math.inf if math.isnan(bound) else float(bound))
     return ends[0], ends[1]
+
+
+def coefficient_interval(y, x, extra, estimate: float, se: float, deviance: float,
+                         confidence: float) -> tuple[float, float]:
+    """Profile-likelihood interval of the covariate's coefficient b2: the b2 with
+    D(b2) - D_min <= chi2_1(confidence), D(b2) the deviance of logit P = b0 + b1 x + b2 extra
+    with b2 fixed (an offset). D is convex in b2 (the logistic log-likelihood is concave), so
+    each side has at most one crossing: stepped out from the estimate in growing steps (from
+    the Wald standard error ``se``) to 10^4 se, then refined by Brent's method; a side that
+    stays below the cut is returned as -inf / +inf."""
+    cut = deviance + stats.chi2.ppf(confidence, 1)
+    exog = sm.add_constant(x, has_constant="add")
+
+    def f(b2):
+        return _offset_deviance(y, exog, b2 * extra) - cut
+
+    scale = se if math.isfinite(se) and se > 0 else max(abs(estimate), 1.0)
+    ends = []
+    for sign in (-1.0, 1.0):
+        inner, step, bound = estimate, scale / 4, sign * math.inf
+        while abs(inner - estimate) < 1e4 * scale:
+            outer = inner + sign * step
+            if f(outer) > 0:
+                bound = optimize.brentq(f, *sorted((inner, outer)), xtol=1e-9 * scale)
+                break
+            inner, step = outer, step * 2
+        ends.append(float(bound))
+    return ends[0], ends[1]
+
+
+def covariate_lr_p(y, x, deviance: float) -> float:
+    """Likelihood-ratio p-value of the covariate: the deviance of logit P = b0 + b1 x (the
+    same outcomes without the covariate) minus that of the full model, against chi2(1)."""
+    reduced = _offset_deviance(y, sm.add_constant(x, has_constant="add"), None)
+    if not math.isfinite(reduced):
+        return math.nan
+    return float(stats.chi2.sf(max(reduced - deviance, 0.0), 1))
 
 
 def logistic_fit(x, y, covariate=None, *, at=None, confidence: float = 0.95,
@@ -196,6 +253,11 @@ def logistic_fit(x, y, covariate=None, *, at=None, confidence: float = 0.95,
     out.deviance, out.null_deviance = float(res.deviance), float(res.null_deviance)
     out.aic = float(res.aic)
     out.mcfadden_r2 = 1.0 - float(res.llf) / float(res.llnull)
+    if extra is not None:
+        se = float(np.sqrt(out.cov[2, 2]))
+        out.covariate_low, out.covariate_high = coefficient_interval(
+            y, x, extra, out.params["covariate"], se, out.deviance, confidence)
+        out.covariate_p_lr = covariate_lr_p(y, x, out.deviance)
     b0, b1 = out.params["const"], out.params["S_over_D"]
     span = max(float(np.ptp(x)), 1.0) * 3
     for lev in levels:

@@ -37,7 +37,8 @@ FIT_COLUMNS = ["slope", "model", "fit_slope_min", "fit_slope_max", "n", "n_clogg
                "status",
                *(f"Sc_over_D_{t}{e}" for t in ("50", "90") for e in ("", "_low", "_high")),
                "bracket_low", "bracket_high", "deviance", "null_deviance", "aic", "mcfadden_r2",
-               "b_const", "b_S_over_D", "b_covariate"]
+               "b_const", "b_S_over_D", "b_covariate", "b_covariate_low", "b_covariate_high",
+               "b_covariate_p_lr"]
 
 
 def case_table(metrics: pd.DataFrame) -> pd.DataFrame:
