@@ -115,10 +115,10 @@ def _when(jammed, t_clog) -> str:
     return f"{fmt(t_clog, '.1f')} s" if is_true(jammed) else "no clogging"
 
 
-def two_slit_table(A: Archives) -> str:
+def two_slit_table(A: Archives, T: Table | None = None) -> str:
     """Per slope and open width: the one slit of S, the two slits of S/2 at each spacing, and
-    %nr of the one slit of S/2."""
-    T = two_slit_rows(A)
+    %nr of the one slit of S/2 (from :func:`two_slit_rows`, or ``T`` if given)."""
+    T = two_slit_rows(A) if T is None else T
     spacings = list(ARCHIVES)
     rows = []
     first = T.where(archive=ARCHIVES[spacings[0]]).sorted("slope", "open_over_r")
