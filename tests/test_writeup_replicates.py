@@ -149,18 +149,19 @@ def test_a_rerun_that_makes_a_sentence_false_stops_the_render(tmp_path):
 
 def test_slit_sides_split_every_passed_grain_near_its_slit(A):
     for folder in T2.ARCHIVES.values():
-        spacing = float(A.folder(folder).metrics.frame["slit_spacing"].iloc[0])
         for case in A.folder(folder).metrics.case:
             t = R.case_tables(A, folder, case)
-            a, b = T2.slit_sides(A, folder, case)
-            assert a["grains"] + b["grains"] == len(t.passed) == int(
+            sides = T2.slit_sides(A, folder, case)
+            assert sum(s["grains"] for s in sides) == len(t.passed) == int(
                 t.series["passed_count"].iloc[-1])
+            slits = t.case_json["derived"]["barrier"]["slits"]
             centre = float(t.case_json["parameters"]["geometry"]["width"]) / 2
             y = t.passed["y"].to_numpy()
-            for side, slit_y in ((y < centre, centre - spacing / 2),
-                                 (y >= centre, centre + spacing / 2)):
-                assert abs(np.median(y[side]) - slit_y) < 0.15, (folder, case)
-            assert max(a["t_last"], b["t_last"]) == pytest.approx(
+            # two slits symmetric about the centre line: nearest slit = side of the line
+            assert sides[0]["grains"] == int((y < centre).sum())
+            for (lo, hi), side in zip(slits, (y < centre, y >= centre), strict=True):
+                assert abs(np.median(y[side]) - (lo + hi) / 2) < 0.15, (folder, case)
+            assert max(s["t_last"] for s in sides) == pytest.approx(
                 float(A.folder(folder).metrics[case]["t_clog"]), abs=0.01)
 
 

@@ -6,8 +6,8 @@ S/2 with their centres 0.5 or 1.0 m apart) has a ``comparison.csv`` from ``slitf
 width S. :func:`two_slit_rows` adds what the write-up's argument needs and no table holds: the
 paper study's single slit of width S/2 (the same narrow slit alone), the mass that had passed
 the gauge when the peak force came (from the case files' series), and how the passed grains
-divide between the two slits (from the case files' passed grains, by the side of the channel's
-centre line they cross the gauge on).
+divide between the two slits (from the case files' passed grains, each given to the slit
+nearest to where it crosses the gauge).
 """
 
 from __future__ import annotations
@@ -34,26 +34,27 @@ def passed_at_peak(A: Archives, folder: str, case: str) -> float:
     return 100.0 * float(s["passed_mass"].iloc[i]) / float(m["released_mass"])
 
 
-def slit_sides(A: Archives, folder: str, case: str) -> tuple[dict, dict]:
-    """Per slit of a two-slit case (the one at lower y first): the number of grains that
-    passed it and the time the last of them crossed the gauge [s].
+def slit_sides(A: Archives, folder: str, case: str) -> list[dict]:
+    """Per slit of a case (in the order of ``derived.barrier.slits``, lower y first): the
+    number of grains that passed it and the time the last of them crossed the gauge [s].
 
-    A passed grain is given to the slit on its side of the channel's centre line
-    (``geometry.width / 2``; the slits lie symmetrically about it) where it crosses the gauge,
-    ``geometry.gauge_offset`` downstream of the barrier, so a grain that drifts across the
-    centre line between the barrier and the gauge is given to the other slit.
+    A passed grain is given to the slit nearest to its y where it crosses the gauge (its
+    distance to the slit's y range), as ``metrics.openings`` gives grains to openings; the
+    gauge lies ``geometry.gauge_offset`` downstream of the barrier, so a grain that drifts
+    past the midline between two slits before the gauge is counted with the other slit.
     """
     t = case_tables(A, folder, case)
-    geometry = t.case_json["parameters"]["geometry"]
-    if int(t.case_json["parameters"]["barrier"]["slit_count"]) != 2:
-        raise SourceError(f"docs/reproduction/{folder}/cases/{case}.h5: not a two-slit case")
-    p = t.passed
-    centre = float(geometry["width"]) / 2
-    sides = []
-    for part in (p[p["y"] < centre], p[p["y"] >= centre]):
-        sides.append({"grains": len(part),
-                      "t_last": float(part["time"].max()) if len(part) else float("nan")})
-    return sides[0], sides[1]
+    slits = np.asarray(t.case_json["derived"]["barrier"].get("slits") or [], float)
+    if len(slits) < 2:
+        raise SourceError(f"docs/reproduction/{folder}/cases/{case}.h5: fewer than two slits")
+    y = t.passed["y"].to_numpy(float)
+    gap = np.maximum(np.maximum(slits[None, :, 0] - y[:, None], 0.0),
+                     y[:, None] - slits[None, :, 1])
+    nearest = np.argmin(gap, axis=1)
+    times = t.passed["time"].to_numpy(float)
+    return [{"grains": int((nearest == i).sum()),
+             "t_last": float(times[nearest == i].max()) if (nearest == i).any()
+             else float("nan")} for i in range(len(slits))]
 
 
 def narrow_case(slope: float, each_over_r: float) -> str:
@@ -74,7 +75,7 @@ def two_slit_rows(A: Archives) -> Table:
             m = metrics[cid]
             each = float(m["slit_over_r"])
             narrow = A.paper.metrics[narrow_case(float(c["slope"]), each)]
-            a, b = slit_sides(A, folder, cid)
+            a, b = slit_sides(A, folder, cid)[:2]
             rows.append({
                 **c.to_dict(), "archive": folder, "spacing": spacing,
                 "each_over_r": each, "slit_width": float(m["slit_width"]),
