@@ -48,6 +48,15 @@ def test_report_of_an_archive_writes_design_csv_and_figures(small_archive, tmp_p
     for tag in ("50", "90"):
         assert (fitted[f"Sc_over_D_{tag}_low"] <= fitted[f"Sc_over_D_{tag}"]).all()
         assert (fitted[f"Sc_over_D_{tag}"] <= fitted[f"Sc_over_D_{tag}_high"]).all()
+        # the set as text: every piece, its ends within low-high
+        for _, r in fitted.iterrows():
+            text = r[f"Sc_over_D_{tag}_set"]
+            assert text.startswith(("[", "(")) and text.endswith(("]", ")"))
+            assert (text.startswith("(-inf") == (r[f"Sc_over_D_{tag}_low"] == -math.inf))
+    cov = fitted[fitted["model"] == "slope covariate"]   # the slope coefficient's test
+    assert cov["b_covariate_p_lr"].between(0, 1).all()
+    assert (cov["b_covariate_low"] <= cov["b_covariate"]).all()
+    assert slopes.loc[slopes["status"] != "fitted", "b_covariate_p_lr"].isna().all()
     sep = slopes[slopes["status"].isin(["separated", "one outcome"])]
     assert (sep["bracket_low"] < sep["bracket_high"]).all()
 
@@ -58,12 +67,22 @@ def test_report_of_an_archive_writes_design_csv_and_figures(small_archive, tmp_p
     op = cases[~cases["closed"].astype(bool)]
     assert (op["E_pass_over_KE_peak"].between(0, 1)).all()
     assert (op["E_pass_J"] > 0).all()
+    # the sliding-block balance of the retained mass, from the case's own columns
+    m = pd.read_csv(out / "metrics.csv").set_index("case").loc[cases.index]
+    th = np.radians(cases["slope"])
+    w = m["retained_mass"] * 9.81
+    assert np.allclose(cases["W_downslope_N"], w * np.sin(th))
+    assert np.allclose(cases["W_basal_limit_N"], w * (np.sin(th) - 0.577 * np.cos(th)))
+    assert np.allclose(cases["F_st_over_W_downslope"], cases["F_st_N"] / (w * np.sin(th)))
+    assert (cases["mu_b"] == 0.577).all()
+    lid = cases["deposit_height"] >= 1.35 - 0.1
+    assert (cases["deposit_at_lid"].astype(bool) == lid).all()
     # the same numbers as metrics.csv, which carries them per case too
-    m = pd.read_csv(out / "metrics.csv").set_index("case")
-    assert np.allclose(m.loc[cases.index, "alpha"], cases["alpha"])
+    assert np.allclose(m["alpha"], cases["alpha"])
 
     md = (out / "report.md").read_text()
     assert "## Design" in md and "S_c/D (P=0.5)" in md and "E_pass/KE_peak" in md
+    assert "F_st/(W sin θ)" in md and "deposit at lid" in md
     for name in FIGURES:
         assert f"figures/{name}.png" in md
         _not_blank(out / "figures" / f"{name}.png")

@@ -6,12 +6,15 @@ Why these methods:
 * **Logistic GLM** (statsmodels ``GLM(Binomial(logit))``) on the 0/1 outcome of every finished
   open-barrier case: a designer needs P(clog) between the few tested widths, and the S/D at
   which it crosses 0.5 and 0.9.
-* **Profile-likelihood intervals** for the critical width ``x_p = (logit p - b0) / b1``: a
+* **Profile-likelihood sets** for the critical width ``x_p = (logit p - b0) / b1``: a
   ratio of estimates whose sampling distribution is skewed with a few dozen 0/1 outcomes, so
   the symmetric delta-method interval can leave the tested range or cover impossible widths.
-  The profile interval is the set of x_p the data do not reject at the chosen level (likelihood
-  ratio against chi2(1)); it is invariant to the parametrisation and is open (inf) on a side
-  the data do not bound, which is the honest answer with few replicates.
+  The profile set is every x_p the data do not reject at the chosen level (likelihood ratio
+  against chi2(1)); it is invariant to the parametrisation, and it is reported as computed
+  (:mod:`slitflow.metrics.profile`): one interval, or several disjoint pieces, open (inf) on
+  a side the data do not bound. Like Fieller's set of a ratio, it is unbounded on both sides
+  exactly when the S/D coefficient is not significant, which is the honest answer with few
+  replicates.
 * **The slope coefficient** of the model with slope as a covariate, with its profile-likelihood
   interval and the likelihood-ratio test against the same data fitted without slope
   (deviance difference against chi2(1)): the interval and the test come from one likelihood,
@@ -39,18 +42,29 @@ from scipy import optimize, stats
 from statsmodels.duration.survfunc import SurvfuncRight
 from statsmodels.tools.sm_exceptions import PerfectSeparationError, PerfectSeparationWarning
 
+from slitflow.metrics.profile import ProfileSet, scan_set
+
 #: P(clog) levels the critical width is reported at.
 LEVELS = (0.5, 0.9)
 
 
 @dataclass
 class CriticalWidth:
-    """S_c/D at one P(clog) level: estimate and interval (NaN/inf where not defined)."""
+    """S_c/D at one P(clog) level: the estimate and its profile-likelihood set
+    (:class:`~slitflow.metrics.profile.ProfileSet`: one or more pieces, open where unbounded);
+    ``low``/``high`` are the set's smallest and largest values (NaN where not defined)."""
 
     level: float
     estimate: float = math.nan
-    low: float = math.nan
-    high: float = math.nan
+    set: ProfileSet = field(default_factory=ProfileSet)
+
+    @property
+    def low(self) -> float:
+        return self.set.low
+
+    @property
+    def high(self) -> float:
+        return self.set.high
 
 
 @dataclass
@@ -89,6 +103,7 @@ class LogisticFit:
             tag = f"{round(100 * lev)}"
             out[f"Sc_over_D_{tag}"], out[f"Sc_over_D_{tag}_low"], out[f"Sc_over_D_{tag}_high"] = \
                 c.estimate, c.low, c.high
+            out[f"Sc_over_D_{tag}_set"] = c.set.text() if c.set.pieces else ""
         return out
 
 
@@ -144,30 +159,21 @@ def _profile_deviance(y, x, extra, xc: float, level: float) -> float:
     return _offset_deviance(y, exog, np.full(len(y), _logit(level)))
 
 
-def profile_interval(y, x, extra, estimate: float, deviance: float, level: float,
-                     confidence: float, span: float) -> tuple[float, float]:
-    """Profile-likelihood interval of the S/D at which P(clog) = ``level``: the x_c with
-    D(x_c) - D_min <= chi2_1(confidence). Searched out to ``span`` on either side of the
-    estimate; a side that stays below the cut there is returned as -inf / +inf."""
+def critical_set(y, x, extra, deviance: float, level: float, confidence: float) -> ProfileSet:
+    """Profile-likelihood set of the S/D at which P(clog) = ``level``: every x_c with
+    D(x_c) - D_min <= chi2_1(confidence), D(x_c) the deviance of the model constrained to
+    P = level at x_c (:func:`_profile_deviance`). As x_c -> +-inf that model tends to the one
+    without S/D (b1 -> 0 with b1 x_c fixed), whose deviance is the limit of D at both ends, so
+    the set is unbounded on both sides exactly when the likelihood-ratio test of S/D does not
+    reject at ``confidence``. Scanned and refined by :func:`slitflow.metrics.profile.scan_set`
+    (its docstring gives the method's limits)."""
     cut = deviance + stats.chi2.ppf(confidence, 1)
-
-    def f(xc):
-        return _profile_deviance(y, x, extra, xc, level) - cut
-
-    ends = []
-    for sign in (-1.0, 1.0):
-        step, inner, bound = span / 64, estimate, math.nan
-        while abs(inner - estimate) < span:
-            outer = inner + sign * step
-            if f(outer) > 0:
-                lo_, hi_ = sorted((inner, outer))
-                bound = optimize.brentq(f, lo_, hi_, xtol=1e-6) if np.isfinite(f(outer)) \
-                    else outer
-                break
-            inner, step = outer, step * 1.5
-        ends.append(sign * math.inf if math.isnan(bound) else float(bound))
-    return ends[0], ends[1]
-
+    without_x = (np.ones((len(y), 1)) if extra is None
+                 else sm.add_constant(extra[:, None], has_constant="add"))
+    tail = _offset_deviance(y, without_x, None) - cut
+    span = max(float(np.ptp(x)), 1.0)
+    return scan_set(lambda xc: _profile_deviance(y, x, extra, xc, level) - cut,
+                    centre=float(np.mean([x.min(), x.max()])), scale=span / 2, tail=tail)
 
 def coefficient_interval(y, x, extra, estimate: float, se: float, deviance: float,
                          confidence: float) -> tuple[float, float]:
@@ -259,12 +265,11 @@ def logistic_fit(x, y, covariate=None, *, at=None, confidence: float = 0.95,
             y, x, extra, out.params["covariate"], se, out.deviance, confidence)
         out.covariate_p_lr = covariate_lr_p(y, x, out.deviance)
     b0, b1 = out.params["const"], out.params["S_over_D"]
-    span = max(float(np.ptp(x)), 1.0) * 3
     for lev in levels:
         est = (_logit(lev) - b0) / b1 if b1 != 0 else math.nan
-        lo, hi = (profile_interval(y, x, extra, est, out.deviance, lev, confidence, span)
-                  if math.isfinite(est) else (math.nan, math.nan))
-        out.critical[lev] = CriticalWidth(lev, est, lo, hi)
+        found = (critical_set(y, x, extra, out.deviance, lev, confidence)
+                 if math.isfinite(est) else ProfileSet())
+        out.critical[lev] = CriticalWidth(lev, est, found)
     return out
 
 

@@ -8,6 +8,8 @@ times a reference pressure of the approach flow (``docs/design.md``):
   before F_max (:func:`design_flow`) and the bulk density ``rho_b = phi rho_s``;
 * hydrostatic ``kappa = F_st / (0.5 rho_b g cos(theta) h_d^2 w)``, an earth-pressure-like
   coefficient of the deposit at rest against the barrier;
+* the static load beside the sliding-block balance of the retained mass on the slope
+  (:mod:`slitflow.metrics.static_load`), and whether the deposit reaches the barrier's top;
 * the kinetic energy the passed grains carry at the gauge, against that of the same mass at
   that approach velocity and against the released block's peak kinetic energy (the paper's closing
   question).
@@ -23,6 +25,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from slitflow.metrics import static_load
 from slitflow.metrics.core import G
 from slitflow.metrics.tables import above_bed, bed_lift, grain_types, reference_sizes
 from slitflow.study.derive import APPROACH_GAUGE_HALF_LENGTH_D
@@ -39,8 +42,8 @@ NO_FLOW = ("no approach flow at the gauge before the peak load (or no gauge colu
 #: The per-case columns, in metrics.csv order.
 COLUMNS = ["design_time", "design_velocity", "design_depth", "design_froude", "phi_approach",
            "rho_bulk", "deposit_height", "phi_deposit", "alpha", "kappa",
-           "kappa_deposit", "E_pass_J", "E_app_J", "KE_peak_J", "E_pass_over_E_app",
-           "E_pass_over_KE_peak"]
+           "kappa_deposit", *static_load.COLUMNS, "E_pass_J", "E_app_J", "KE_peak_J",
+           "E_pass_over_E_app", "E_pass_over_KE_peak"]
 
 
 @dataclass
@@ -169,12 +172,14 @@ class DesignNumbers:
     KE_peak_J: float = math.nan
     E_pass_over_E_app: float = math.nan
     E_pass_over_KE_peak: float = math.nan
+    static: static_load.StaticLoad = field(default_factory=static_load.StaticLoad)
     flags: list[str] = field(default_factory=list)
 
     def columns(self) -> dict:
         d = asdict(self)
         d.pop("flags")
-        return d
+        d.update(d.pop("static"))
+        return {c: d[c] for c in COLUMNS}
 
 
 def mean_grain_volume(cj: dict, final_radius=None) -> tuple[float, str | None]:
@@ -234,6 +239,12 @@ def design_numbers(tables, row: dict) -> DesignNumbers:
                                         out.deposit_height, width)
     out.kappa_deposit = hydrostatic_coefficient(float(row["F_st_N"]), out.phi_deposit * rho_s,
                                                 slope, out.deposit_height, width)
+
+    mu_b = cj["parameters"].get("contact", {}).get("friction_wall", math.nan)
+    out.static = static_load.sliding_block(
+        float(row["F_st_N"]), float(row.get("retained_mass", math.nan)), slope, float(mu_b))
+    out.static.deposit_at_lid = static_load.deposit_at_lid(
+        out.deposit_height, float(b.get("height", math.nan)), bed_lift(cj), diameter)
 
     pa = tables.passed
     if pa is not None and len(pa):

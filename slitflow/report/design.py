@@ -35,7 +35,8 @@ CASE_COLUMNS = ["source", "case", "seed", "slope", "slit_over_r", "S_over_D", "c
 #: Per-slope columns of design.csv (level "slope"), present whether or not a fit succeeded.
 FIT_COLUMNS = ["slope", "model", "fit_slope_min", "fit_slope_max", "n", "n_clogged",
                "status",
-               *(f"Sc_over_D_{t}{e}" for t in ("50", "90") for e in ("", "_low", "_high")),
+               *(f"Sc_over_D_{t}{e}" for t in ("50", "90")
+                 for e in ("", "_low", "_high", "_set")),
                "bracket_low", "bracket_high", "deviance", "null_deviance", "aic", "mcfadden_r2",
                "b_const", "b_S_over_D", "b_covariate", "b_covariate_low", "b_covariate_high",
                "b_covariate_p_lr"]
@@ -78,10 +79,15 @@ def _fmt(v, q=RATIO) -> str:
 
 
 def _critical(r, tag: str) -> str:
+    """The estimate and its profile-likelihood set as ``design.csv`` writes it (pieces joined
+    by ∪, open ends as inf)."""
     if r.get("status") != "fitted":
         return MISSING
-    return (f"{_fmt(r.get(f'Sc_over_D_{tag}'))} [{_fmt(r.get(f'Sc_over_D_{tag}_low'))}, "
-            f"{_fmt(r.get(f'Sc_over_D_{tag}_high'))}]")
+    pieces = r.get(f"Sc_over_D_{tag}_set")
+    if not isinstance(pieces, str) or not pieces:
+        pieces = (f"[{_fmt(r.get(f'Sc_over_D_{tag}_low'))}, "
+                  f"{_fmt(r.get(f'Sc_over_D_{tag}_high'))}]")
+    return f"{_fmt(r.get(f'Sc_over_D_{tag}'))} {pieces}"
 
 
 def _bracket(low, high) -> str:
@@ -108,6 +114,17 @@ def _range(s: pd.Series) -> str:
     return MISSING if s.empty else f"{_fmt(s.min())}–{_fmt(s.max())}"
 
 
+def _at_lid(g: pd.DataFrame) -> str:
+    """How many of the cases' deposits reach the barrier's top (``deposit_at_lid``), of those
+    with a deposit height."""
+    if "deposit_at_lid" not in g:
+        return MISSING
+    known = g["deposit_at_lid"].dropna()
+    if known.empty:
+        return MISSING
+    return f"{int(known.astype(str).isin(['True', '1', '1.0']).sum())}/{len(known)}"
+
+
 def markdown_section(fits: pd.DataFrame, cases: pd.DataFrame, cfg: MetricsConfig) -> list[str]:
     """The "Design" section of report.md (definitions: docs/design.md), its numbers in the
     formats of :mod:`slitflow.report.tables` (S/D, α, κ, φ, Fr and energy ratios to 0.01)."""
@@ -115,9 +132,10 @@ def markdown_section(fits: pd.DataFrame, cases: pd.DataFrame, cfg: MetricsConfig
     out = ["## Design", "",
            "Definitions, measurement and limits: docs/design.md. Per slope: a logistic fit of "
            "clogged against S/D over the finished open-barrier cases (statsmodels GLM, "
-           f"Binomial/logit); S_c/D at P(clog) = 0.5 and 0.9 with {conf} profile-likelihood "
-           "intervals (∞: not bounded by the data). A fit whose outcomes are separated by one "
-           "width is not fitted: the bracket is the largest always-clogging and the smallest "
+           f"Binomial/logit); S_c/D at P(clog) = 0.5 and 0.9 with their {conf} "
+           "profile-likelihood sets (one interval, or disjoint pieces joined by ∪; inf: not "
+           "bounded by the data). A fit whose outcomes are separated by one width is not "
+           "fitted: the bracket is the largest always-clogging and the smallest "
            "never-clogging S/D. Full table: `design.csv`.", ""]
     if fits.empty:
         out += ["No open-barrier case with a clogging outcome.", ""]
@@ -140,8 +158,9 @@ def markdown_section(fits: pd.DataFrame, cases: pd.DataFrame, cfg: MetricsConfig
         out += ["Per slope, the range over the finished cases of the impact coefficients "
                 "(α hydrodynamic and κ hydrostatic with the bulk density of the approach flow "
                 "at its peak momentum flux before F_max, κ_d with the deposit's), the solid "
-                "fractions, the Froude number Fr* of that flow and the energy ratios of the "
-                "grains through the slit:", ""]
+                "fractions, the Froude number Fr* of that flow, F_st over the downslope weight "
+                "of the retained mass, the cases whose deposit reaches the barrier's top within "
+                "one grain and the energy ratios of the grains through the slit:", ""]
         groups = list(cases.groupby("slope", sort=True))
         rows = []
         for slope, (_, g) in zip(format_column([k for k, _ in groups], ANGLE), groups,
@@ -150,8 +169,11 @@ def markdown_section(fits: pd.DataFrame, cases: pd.DataFrame, cfg: MetricsConfig
             rows.append([slope, _fmt(len(g), COUNT), _range(g["phi_approach"]),
                          _range(g["design_froude"]), _range(g["phi_deposit"]),
                          _range(g["alpha"]), _range(g["kappa"]), _range(g["kappa_deposit"]),
-                         _range(op["E_pass_over_E_app"]), _range(op["E_pass_over_KE_peak"])])
+                         _range(g.get("F_st_over_W_downslope", pd.Series(dtype=float))),
+                         _at_lid(g), _range(op["E_pass_over_E_app"]),
+                         _range(op["E_pass_over_KE_peak"])])
         out += markdown(["θ [°]", "cases", "φ* approach", "Fr*", "φ deposit", "α", "κ", "κ_d",
-                         "E_pass/E_app", "E_pass/KE_peak"], [True] * 10, rows)
+                         "F_st/(W sin θ)", "deposit at lid", "E_pass/E_app", "E_pass/KE_peak"],
+                        [True] * 12, rows)
         out.append("")
     return out

@@ -48,8 +48,8 @@ def fig_design_chart(metrics: pd.DataFrame, models: list[clogging.SlopeFit], con
                      out: Path) -> list[Path]:
     """P(clog) vs S/D, one panel per slope: the cell proportions with their Wilson intervals
     and n; the per-slope logistic fit with its band and S_c/D at P = 0.5 with its profile
-    interval (or, separated, the bracket shaded); and the fit with slope as a covariate,
-    evaluated at the panel's slope, dashed. ``models`` are the fits of the design table
+    set, each piece a bar (or, separated, the bracket shaded); and the fit with slope as a
+    covariate, evaluated at the panel's slope, dashed. ``models`` are the fits of the design table
     (:func:`slitflow.metrics.clogging.slope_fits` of ``metrics``), drawn, not fitted again."""
     o = clogging.open_outcomes(metrics)
     per_slope = {m.slope: m.fit for m in models if m.model == "per slope"}
@@ -80,9 +80,10 @@ def fig_design_chart(metrics: pd.DataFrame, models: list[clogging.SlopeFit], con
             sc = fit.critical.get(0.5)
             if sc is not None and np.isfinite(sc.estimate):
                 left, right = xs_all.min() - 0.5, xs_all.max() + 0.5
-                lo, hi = (np.clip(v, left, right) for v in (sc.low, sc.high))
-                ax.plot([lo, hi], [0.5, 0.5], "-", color="k", lw=2.5, alpha=0.6,
-                        label="S_c/D (P=0.5), profile CI")
+                for lo, hi in sc.set.pieces:   # each piece of the set, cut at the plot's edge
+                    if hi >= left and lo <= right:
+                        ax.plot(np.clip([lo, hi], left, right), [0.5, 0.5], "-", color="k",
+                                lw=2.5, alpha=0.6, label="S_c/D (P=0.5), profile set")
                 # an estimate beyond the tested widths: a triangle at the edge, pointing out
                 at = float(np.clip(sc.estimate, left, right))
                 mark = "D" if at == sc.estimate else (">" if sc.estimate > right else "<")
