@@ -17,6 +17,7 @@ the prose drift from the archives.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -268,6 +269,19 @@ def covariate_fit(A: Archives, folder: str, at=(30.0, 35.0, 40.0),
         rows.append({"slope": float(slope), "n": fit.n, "status": fit.status,
                      **fit.summary()})
     return rows
+
+
+def critical_set(row, tag: str = "50") -> str:
+    """The 95 % profile-likelihood set of S_c/D at P = 0.<tag> of a fit row as ``design.csv``
+    gives it (``Sc_over_D_<tag>_set``: one interval or a union of pieces, open where
+    unbounded); ``[low, high]`` for a row written before the set column existed."""
+    pieces = row.get(f"Sc_over_D_{tag}_set")
+    if isinstance(pieces, str) and pieces:
+        return pieces
+    low, high = (float(row.get(f"Sc_over_D_{tag}_{end}", math.nan)) for end in ("low", "high"))
+    if math.isnan(low) or math.isnan(high):
+        return "-"
+    return f"[{fmt(low)}, {fmt(high)}]"
 
 
 def pending_cases(A: Archives, folder: str) -> list[str]:
