@@ -150,3 +150,30 @@ def test_status_names_stale_cases_with_the_deck_lines_that_differ(archived, tmp_
     assert res.stdout.count("-variable halt_ke") == 2
     res = slitflow_cli("report", "--no-pictures", str(arch), "--no-figures")
     assert res.returncode == 0 and "skipped" not in res.stdout, res.stdout + res.stderr
+
+
+def test_refresh_paths_rewrites_a_machine_path_and_nothing_else(archived, tmp_path):
+    arch = _copy(archived, tmp_path)
+    path = arch / "cases" / f"{CASES[0]}.h5"
+    with h5py.File(path, "r+") as h5:
+        meta = json.loads(h5.attrs["meta"])
+        meta["source"] = "/home/someone/runs/smoke"
+        h5.attrs["meta"] = json.dumps(meta)
+        before = {k: v for k, v in h5.attrs.items() if k != "meta"}
+    res = slitflow_cli("archive", str(arch), "--refresh-paths")
+    assert res.returncode == 0, res.stderr
+    assert "1 case file(s) rewritten" in res.stdout
+    with h5py.File(path, "r") as h5:
+        assert json.loads(h5.attrs["meta"])["source"] == "smoke"
+        after = {k: v for k, v in h5.attrs.items() if k != "meta"}
+    assert after.keys() == before.keys()
+    assert all(str(after[k]) == str(before[k]) for k in before)
+    again = slitflow_cli("archive", str(arch), "--refresh-paths")
+    assert "0 case file(s) rewritten" in again.stdout
+
+
+def test_refresh_paths_refuses_a_folder_that_is_not_an_archive(tmp_path):
+    res = slitflow_cli("archive", str(tmp_path), "--refresh-paths")
+    assert res.returncode == 2
+    assert "not a slitflow archive" in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1

@@ -1,5 +1,6 @@
 """``slitflow archive runs/NAME --out DIR``: a compact copy of a study's results; and
-``slitflow archive DIR --refresh-hashes``: renew the input hashes an archive holds.
+``slitflow archive DIR --refresh-hashes``: renew the input hashes an archive holds; and
+``slitflow archive DIR --refresh-paths``: no machine's path left in its case files.
 
 Layout and policies: docs/archive.md.
 """
@@ -35,6 +36,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         "nothing written) and give every archived case whose inputs are "
                         "those rendered now the current input hash and the deck texts; "
                         "stale cases are left as they are")
+    p.add_argument("--refresh-paths", action="store_true",
+                   help="STUDY is an archive: rewrite every case file that names the absolute "
+                        "path of the study folder it came from (meta.source) to the folder's "
+                        "name, as archives are written now; nothing else changes")
     p.add_argument("--study", dest="study_file", type=Path, default=None, metavar="FILE",
                    help="with --refresh-hashes: the study file (default: DIR/study.toml)")
     p.add_argument("--precision", choices=("compact", "single", "double"), default="compact",
@@ -55,6 +60,8 @@ def run(args) -> int:
 
     if args.refresh_hashes:
         return _refresh(args)
+    if args.refresh_paths:
+        return _refresh_paths(args)
     if args.out is None:
         raise SlitflowError("archive: give --out DIR (or --refresh-hashes to renew the "
                             "hashes of the archive STUDY)")
@@ -91,4 +98,20 @@ def _refresh(args) -> int:
     print(f"archive {args.study} against {s.study}: {len(s.refreshed)} refreshed, "
           f"{len(s.current)} already current, {len(s.stale)} stale, "
           f"{len(s.other)} not checked")
+    return 0
+
+
+def _refresh_paths(args) -> int:
+    from slitflow.archive.portable import refresh_paths
+    from slitflow.errors import SlitflowError
+
+    if args.out is not None:
+        raise SlitflowError("archive --refresh-paths works on the archive given as STUDY; "
+                            "drop --out")
+    s = refresh_paths(args.study)
+    if not args.quiet:
+        for cid in s.rewritten:
+            print(f"  {cid}: source rewritten")
+    print(f"archive {args.study}: {len(s.rewritten)} case file(s) rewritten, "
+          f"{len(s.portable)} already without a machine's path")
     return 0

@@ -1,0 +1,86 @@
+"""``slitflow archive DIR --refresh-paths``: no committed archive names a path of the machine
+that wrote it.
+
+Archives written before the runner stored the study folder by its name hold, in each case
+file's ``meta`` attribute, the absolute path of the study folder they came from
+(``{"source": "/work/main/runs/replicates", ...}``): a path of one machine, meaningless on any
+other and a leak of its layout. This migration gives such a case the form
+:func:`slitflow.archive.write.archive_study` writes now, the folder's name (``replicates``);
+nothing else in the file changes (the input hash, the tables and the series are untouched).
+Idempotent, under the archive's lock, each file replaced atomically.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path, PurePosixPath, PureWindowsPath
+
+import h5py
+
+from slitflow.archive.read import ArchiveError, case_path, read_index
+from slitflow.archive.write import archive_lock
+from slitflow.atomic import atomic_write
+
+
+@dataclass
+class PathsSummary:
+    """Case ids of :func:`refresh_paths` by outcome."""
+
+    rewritten: list[str] = field(default_factory=list)
+    portable: list[str] = field(default_factory=list)
+
+
+def portable_source(source: str) -> str:
+    """The study folder's name for an absolute path (POSIX or Windows), else ``source``."""
+    for pure in (PurePosixPath, PureWindowsPath):
+        p = pure(source)
+        if p.is_absolute():
+            return p.name
+    return source
+
+
+def _meta(path: Path) -> dict:
+    with h5py.File(path, "r") as h5:
+        raw = h5.attrs.get("meta")
+    if raw is None:
+        return {}
+    text = raw.decode() if isinstance(raw, bytes) else str(raw)
+    try:
+        meta = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ArchiveError(f"{path}: attribute meta is not JSON ({exc.msg})") from None
+    if not isinstance(meta, dict):
+        raise ArchiveError(f"{path}: attribute meta is not a JSON object")
+    return meta
+
+
+def _rewrite_meta(path: Path, meta: dict) -> None:
+    def write(tmp: Path) -> None:
+        shutil.copyfile(path, tmp)
+        with h5py.File(tmp, "r+") as h5:
+            h5.attrs["meta"] = json.dumps(meta)
+    atomic_write(path, write)
+
+
+def refresh_paths(root: str | Path) -> PathsSummary:
+    """Rewrite every case file of the archive ``root`` whose ``meta.source`` is an absolute
+    path to the folder's name; returns which cases were rewritten and which were portable."""
+    root = Path(root)
+    index = read_index(root)
+    summary = PathsSummary()
+    with archive_lock(root):
+        for cid in sorted(index.get("cases", {})):
+            path = case_path(root, cid)
+            if not path.is_file():
+                continue
+            meta = _meta(path)
+            source = meta.get("source")
+            if isinstance(source, str) and portable_source(source) != source:
+                meta["source"] = portable_source(source)
+                _rewrite_meta(path, meta)
+                summary.rewritten.append(cid)
+            else:
+                summary.portable.append(cid)
+    return summary
