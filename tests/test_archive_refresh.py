@@ -168,6 +168,8 @@ def test_refresh_paths_rewrites_a_machine_path_and_nothing_else(archived, tmp_pa
         after = {k: v for k, v in h5.attrs.items() if k != "meta"}
     assert after.keys() == before.keys()
     assert all(str(after[k]) == str(before[k]) for k in before)
+    idx = json.loads((arch / "archive.json").read_text())
+    assert idx["cases"][CASES[0]]["bytes"] == path.stat().st_size
     again = slitflow_cli("archive", str(arch), "--refresh-paths")
     assert "0 case file(s) rewritten" in again.stdout
 

@@ -6,7 +6,8 @@ file's ``meta`` attribute, the absolute path of the study folder they came from
 (``{"source": "/work/main/runs/replicates", ...}``): a path of one machine, meaningless on any
 other and a leak of its layout. This migration gives such a case the form
 :func:`slitflow.archive.write.archive_study` writes now, the folder's name (``replicates``);
-nothing else in the file changes (the input hash, the tables and the series are untouched).
+nothing else in the file changes (the input hash, the tables and the series are untouched);
+the index records the file's new size.
 Idempotent, under the archive's lock, each file replaced atomically.
 """
 
@@ -19,9 +20,10 @@ from pathlib import Path, PurePosixPath, PureWindowsPath
 
 import h5py
 
+from slitflow.archive.layout import INDEX
 from slitflow.archive.read import ArchiveError, case_path, read_index
 from slitflow.archive.write import archive_lock
-from slitflow.atomic import atomic_write
+from slitflow.atomic import atomic_write, atomic_write_text
 
 
 @dataclass
@@ -68,9 +70,10 @@ def refresh_paths(root: str | Path) -> PathsSummary:
     """Rewrite every case file of the archive ``root`` whose ``meta.source`` is an absolute
     path to the folder's name; returns which cases were rewritten and which were portable."""
     root = Path(root)
-    index = read_index(root)
+    read_index(root)
     summary = PathsSummary()
     with archive_lock(root):
+        index = read_index(root)
         for cid in sorted(index.get("cases", {})):
             path = case_path(root, cid)
             if not path.is_file():
@@ -80,7 +83,10 @@ def refresh_paths(root: str | Path) -> PathsSummary:
             if isinstance(source, str) and portable_source(source) != source:
                 meta["source"] = portable_source(source)
                 _rewrite_meta(path, meta)
+                index["cases"][cid]["bytes"] = path.stat().st_size
                 summary.rewritten.append(cid)
             else:
                 summary.portable.append(cid)
+        if summary.rewritten:
+            atomic_write_text(root / INDEX, json.dumps(index, indent=2) + "\n")
     return summary
