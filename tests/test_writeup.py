@@ -92,3 +92,13 @@ def test_the_tables_read_the_archives():
     halt = tables.halt_form(A)
     m = A.paper.metrics["theta40_Sr4"]
     assert f"{m['F_max_N'] / 1e3:.2f}" in halt.split("theta40_Sr4")[1].splitlines()[0]
+
+
+def test_series_are_decoded_to_physical_values():
+    A = Archives(ARCHIVES)
+    t = A.paper.series("theta40_closed", "time")
+    fx = A.paper.series("theta40_closed", "fx")
+    row = A.paper.metrics["theta40_closed"]
+    assert 0 <= t[0] < 0.1 and abs(t[-1] - row.t_end) < 0.1
+    peak = row.F_max_N
+    assert abs(abs(fx).max() - peak) / peak < 0.05

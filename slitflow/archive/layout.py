@@ -164,6 +164,12 @@ def _get(ds: h5py.Dataset) -> np.ndarray:
     return v
 
 
+def decode_column(ds: h5py.Dataset) -> np.ndarray:
+    """The physical values of one stored column of a case file (delta and quantum coding
+    undone): what a reader outside this module uses instead of ``ds[()]``."""
+    return _get(ds)
+
+
 def _put_table(h5: h5py.File, name: str, df: pd.DataFrame | None, precision: str) -> None:
     if df is None:
         return

@@ -190,8 +190,11 @@ class Folder:
         raise AttributeError(name)
 
     def series(self, case: str, name: str) -> np.ndarray:
-        """One dataset of a case file's ``series`` group (``docs/archive.md``)."""
+        """One column of a case file's ``series`` group (``docs/archive.md``), decoded to its
+        physical values (the archive stores columns delta- and quantum-coded)."""
         import h5py
+
+        from slitflow.archive.layout import decode_column
 
         path = self.path / "cases" / f"{case}.h5"
         if not path.is_file():
@@ -200,7 +203,7 @@ class Folder:
             group = f.get("series")
             if group is None or name not in group:
                 raise SourceError(f"{path}: no series {name!r}")
-            return np.asarray(group[name][()])
+            return np.asarray(decode_column(group[name]))
 
     def attr(self, case: str, name: str):
         """An attribute of a case file (``input_hash``, ``state``, ...)."""
