@@ -6,6 +6,7 @@ replicates cell by cell and the fits of the two clogging readings). A template c
 ``tables.halt_form(A)``.
 """
 
+from slitflow.writeup.tables import findings_4_9 as findings_4_9
 from slitflow.writeup.tables.design_cells import design_cells, design_fits
 from slitflow.writeup.tables.graded import graded
 from slitflow.writeup.tables.halt_form import halt_form
