@@ -9,9 +9,8 @@ the archive reader decodes them (the stored datasets are delta- and quantum-code
 HDF5 values are not the physical ones). Functions over several cases
 take the rows of a :class:`~slitflow.writeup.sources.Table` and return a
 :class:`~slitflow.writeup.sources.Column`, so a template prints them with ``span`` or
-``listing`` like any column. Every statistic is one the write-up names: the likelihood-ratio
-test of the clogging fit's slope term, the Spearman rank correlation, a two-sided Fisher test
-(``filters.fisher_p``).
+``listing`` like any column. :func:`reflow` re-wraps the rendered Markdown, whose lines the
+expressions leave ragged.
 """
 
 from __future__ import annotations
@@ -24,7 +23,6 @@ from functools import lru_cache
 
 import h5py
 import numpy as np
-import statsmodels.api as sm
 from scipy import stats
 
 from slitflow.archive.layout import _get
@@ -34,7 +32,7 @@ from slitflow.writeup.filters import fmt
 from slitflow.writeup.sources import Column, Folder, SourceError, Table
 from slitflow.writeup.tables.design_cells import interval_text
 
-__all__ = ["and_list", "arch_times", "case_json", "covariate_test", "front_peak_ratio",
+__all__ = ["and_list", "arch_times", "case_json", "front_peak_ratio",
            "half_spread_pct", "interval_text", "mean_rate", "passed_after", "passed_at",
            "passed_kg", "reflow", "sim_seconds", "spearman", "wall_minutes"]
 
@@ -165,32 +163,6 @@ def spearman(a: Column, b: Column) -> float:
     return float(stats.spearmanr(x[ok], y[ok]).statistic)
 
 
-def covariate_test(folder: Folder, slopes: tuple[float, float] = (30.0, 40.0)) -> dict:
-    """The slope term of the clogging fit with slope as a covariate, tested.
-
-    Refits ``logit P(clog) = b0 + b1 S/D + b2 (theta - theta_ref)`` to the finished open-barrier
-    case rows of ``design.csv`` with ``slopes[0] <= theta <= slopes[1]``, as
-    ``metrics.clogging.logistic_fit`` fits it (statsmodels GLM, binomial, logit), and the model
-    without the slope term. Returns ``b`` (per degree), its 95 % Wald interval ``low``/``high``,
-    the likelihood-ratio statistic ``lr`` (difference of deviances) and ``p`` against chi2(1),
-    and ``n``. The likelihood ratio asks whether the data need the slope at all, which the
-    non-overlap of the per-slope intervals of the covariate model cannot say: those come from
-    the model's assumption that logit P is linear in the slope.
-    """
-    rows = folder.design.where(level="case", closed=False, state="done",
-                               slope=(float(slopes[0]), float(slopes[1])))
-    y = np.array([str(v) == "True" for v in rows.col("jammed")], float)
-    x = np.asarray(rows.col("S_over_D").values, float)
-    theta = np.asarray(rows.col("slope").values, float)
-    full = sm.GLM(y, sm.add_constant(np.column_stack([x, theta - theta.mean()])),
-                  family=sm.families.Binomial()).fit()
-    reduced = sm.GLM(y, sm.add_constant(x), family=sm.families.Binomial()).fit()
-    lr = float(reduced.deviance - full.deviance)
-    low, high = (float(v) for v in np.asarray(full.conf_int())[2])
-    return {"b": float(full.params[2]), "low": low, "high": high, "lr": lr,
-            "p": float(stats.chi2.sf(lr, 1)), "n": int(len(y))}
-
-
 # ------------------------------------------------------------------------ the runs
 
 
@@ -234,7 +206,7 @@ def _verbatim(block: list[str]) -> bool:
 def _fill(text: str, width: int, indent: str) -> str:
     """``text`` wrapped to ``width`` without breaking at hyphens (ranges such as ``0.8-1.0``
     stay whole) and so that no continuation line starts like a Markdown block."""
-    for w in range(width, width - 20, -1):
+    for w in range(width, max(width - 20, 8), -1):
         lines = textwrap.wrap(text, w, subsequent_indent=indent, break_long_words=False,
                               break_on_hyphens=False)
         if not any(_BLOCK_START.match(s.strip()) for s in lines[1:]):
