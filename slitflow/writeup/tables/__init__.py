@@ -8,6 +8,7 @@ the end time stopped, the covariate model refitted) and ``two_slits`` (the two-s
 beside one slit of S and one of S/2) as ``tables.replicates.replicate_table(A)``.
 """
 
+from slitflow.writeup.tables import findings_4_9 as findings_4_9
 from slitflow.writeup.tables import replicates as replicates
 from slitflow.writeup.tables import two_slits as two_slits
 from slitflow.writeup.tables.design_cells import design_cells, design_fits
