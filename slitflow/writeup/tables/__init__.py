@@ -2,13 +2,15 @@
 
 One module per table: ``halt_form`` (the paper cases under the two halt forms), ``graded``
 (the graded study beside its monodisperse counterparts), ``design_cells`` (the design
-replicates cell by cell and the fits of the two clogging readings). A template calls them as
-``tables.halt_form(A)``.
+replicates cell by cell and the fits of the two clogging readings), ``design_numbers`` (the
+numbers of ``docs/design.md`` from the case files, and its per-slope tables). A template
+calls them as ``tables.halt_form(A)``.
 """
 
+from slitflow.writeup.tables import design_numbers
 from slitflow.writeup.tables.design_cells import design_cells, design_fits
 from slitflow.writeup.tables.graded import graded
 from slitflow.writeup.tables.halt_form import halt_form
 from slitflow.writeup.tables.markdown import markdown_table
 
-__all__ = ["design_cells", "design_fits", "graded", "halt_form", "markdown_table"]
+__all__ = ["design_numbers", "design_cells", "design_fits", "graded", "halt_form", "markdown_table"]
