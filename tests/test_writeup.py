@@ -102,3 +102,9 @@ def test_series_are_decoded_to_physical_values():
     assert 0 <= t[0] < 0.1 and abs(t[-1] - row.t_end) < 0.1
     peak = row.F_max_N
     assert abs(abs(fx).max() - peak) / peak < 0.05
+
+
+def test_a_list_condition_matches_floats_as_stored():
+    """S/r 3 and 6 are stored as 3.0000000000000004 and 6.000000000000001."""
+    t = Archives(ARCHIVES).paper.metrics.where(slope=20.0, slit_over_r=[3.0, 6.0, 8.0])
+    assert sorted(round(v, 6) for v in t.slit_over_r) == [3.0, 6.0, 8.0]

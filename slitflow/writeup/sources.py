@@ -92,7 +92,10 @@ def _matches(series: pd.Series, want) -> pd.Series:
         lo, hi = want
         return (series.astype(float) >= lo - 1e-9) & (series.astype(float) <= hi + 1e-9)
     if isinstance(want, list):
-        return series.isin(want) | series.astype(str).isin([str(w) for w in want])
+        mask = pd.Series(False, index=series.index)
+        for w in want:
+            mask |= _matches(series, w)
+        return mask
     if isinstance(want, bool):
         return series.astype(str).str.lower().eq(str(want).lower())
     if isinstance(want, float | int):
