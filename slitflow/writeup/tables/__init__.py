@@ -2,10 +2,12 @@
 
 One module per table: ``halt_form`` (the paper cases under the two halt forms), ``graded``
 (the graded study beside its monodisperse counterparts), ``design_cells`` (the design
-replicates cell by cell and the fits of the two clogging readings). A template calls them as
-``tables.halt_form(A)``.
+replicates cell by cell and the fits of the two clogging readings), ``fidelity`` (the tables
+of the archive and fidelity sections), and ``case_series`` the values a finding quotes from a
+case file beyond its metrics row. A template calls them as ``tables.halt_form(A)``.
 """
 
+from slitflow.writeup.tables import case_series, fidelity  # noqa: F401 (used as modules)
 from slitflow.writeup.tables.design_cells import design_cells, design_fits
 from slitflow.writeup.tables.graded import graded
 from slitflow.writeup.tables.halt_form import halt_form
