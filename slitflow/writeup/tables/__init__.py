@@ -7,7 +7,9 @@ of the archive and fidelity sections), and ``case_series`` the values a finding 
 case file beyond its metrics row. A template calls them as ``tables.halt_form(A)``.
 """
 
-from slitflow.writeup.tables import case_series, fidelity  # noqa: F401 (used as modules)
+from slitflow.writeup.tables import case_series as case_series
+from slitflow.writeup.tables import fidelity as fidelity
+from slitflow.writeup.tables import findings_4_9 as findings_4_9
 from slitflow.writeup.tables.design_cells import design_cells, design_fits
 from slitflow.writeup.tables.graded import graded
 from slitflow.writeup.tables.halt_form import halt_form

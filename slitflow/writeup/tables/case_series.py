@@ -24,7 +24,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from slitflow.archive.layout import _get, read_attrs
+from slitflow.archive.layout import decode_column, read_attrs
 from slitflow.metrics import core
 from slitflow.metrics.config import DEFAULT
 from slitflow.writeup.sources import Folder, SourceError
@@ -41,13 +41,13 @@ def _exists(path: str) -> None:
 
 @lru_cache(maxsize=4096)
 def _column(path: str, group: str, name: str) -> np.ndarray | None:
-    """One dataset of a case file, decoded (:func:`slitflow.archive.layout._get`: delta
-    coding, quantum); None when the file has no such group or dataset."""
+    """One dataset of a case file, decoded (:func:`slitflow.archive.layout.decode_column`:
+    delta coding and quantum undone); None when the file has no such group or dataset."""
     _exists(path)
     with h5py.File(path, "r") as h5:
         if group not in h5 or name not in h5[group]:
             return None
-        return _get(h5[group][name])
+        return decode_column(h5[group][name])
 
 
 def _need(folder: Folder, case: str, group: str, name: str) -> np.ndarray:
