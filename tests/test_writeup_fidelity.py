@@ -199,19 +199,23 @@ def test_the_new_packing_archives_are_quoted_when_they_arrive(tmp_path):
         frame.to_csv(root / name / "metrics.csv", index=False)
     text = next(t for p, t in render_all(ROOT, archives=root).items()
                 if p.name == "reproduction.md")
-    assert "**The settled packing at 20 deg, S/r 8-10**" in text
-    assert "2 of its\n3 cases done" in text or "2 of its 3 cases done" in " ".join(text.split())
+    flat = " ".join(text.split())  # the write-up is reflowed: compare words, not lines
+    assert "**The settled packing at 20 deg, S/r 8-10**" in flat
+    assert "2 of its 3 cases done" in flat
     lattice8 = pd.read_csv(ARCHIVES / "paper" / "metrics.csv").set_index("case").loc[
         "theta20_Sr8"]
-    line = next(t for t in text.splitlines() if t.startswith("* 20 deg S/r 8: settled"))
-    assert f"lattice (seed 12345) {lattice8['pct_not_retained']:.2f} % passed" in line
-    assert not any(t.startswith("* 20 deg S/r 10: settled") for t in text.splitlines())
+    item = flat.split("* 20 deg S/r 8: settled")[1].split("* ")[0]
+    assert f"lattice (seed 12345) {lattice8['pct_not_retained']:.2f} % passed" in item
+    assert "* 20 deg S/r 10: settled" not in flat
     ratio = float(seed2.loc[seed2["case"] == "theta20_Sr3", "F_max_N"].iloc[0]) / 7000.0
     row = next(t for t in text.splitlines()
                if t.startswith("| 20 deg S/r 3 | settled | 12346"))
     assert f"| {ratio:.2f} |" in row
-    assert "packing_settled20/`)" in text
-    assert "no settled case\nat S/r 7-10 is archived" not in text
+    assert "packing_settled20/`)" in flat
+    assert "no settled case at S/r 7-10 is archived" not in flat
+    if "packing_settled20" not in Archives(ARCHIVES).names:
+        assert "no settled case at S/r 7-10 is archived" in " ".join(
+            (ROOT / "docs" / "reproduction.md").read_text().split())
 
 
 def test_missing_case_file_is_named(A):
