@@ -2,10 +2,13 @@
 
 One module per table: ``halt_form`` (the paper cases under the two halt forms), ``graded``
 (the graded study beside its monodisperse counterparts), ``design_cells`` (the design
-replicates cell by cell and the fits of the two clogging readings). A template calls them as
-``tables.halt_form(A)``.
+replicates cell by cell and the fits of the two clogging readings), ``fidelity`` (the tables
+of the archive and fidelity sections), and ``case_series`` the values a finding quotes from a
+case file beyond its metrics row. A template calls them as ``tables.halt_form(A)``.
 """
 
+from slitflow.writeup.tables import case_series as case_series
+from slitflow.writeup.tables import fidelity as fidelity
 from slitflow.writeup.tables import findings_4_9 as findings_4_9
 from slitflow.writeup.tables.design_cells import design_cells, design_fits
 from slitflow.writeup.tables.graded import graded
