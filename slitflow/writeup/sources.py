@@ -92,7 +92,10 @@ def _matches(series: pd.Series, want) -> pd.Series:
         lo, hi = want
         return (series.astype(float) >= lo - 1e-9) & (series.astype(float) <= hi + 1e-9)
     if isinstance(want, list):
-        return series.isin(want) | series.astype(str).isin([str(w) for w in want])
+        mask = pd.Series(False, index=series.index)
+        for w in want:
+            mask |= _matches(series, w)
+        return mask
     if isinstance(want, bool):
         return series.astype(str).str.lower().eq(str(want).lower())
     if isinstance(want, float | int):
@@ -190,8 +193,11 @@ class Folder:
         raise AttributeError(name)
 
     def series(self, case: str, name: str) -> np.ndarray:
-        """One dataset of a case file's ``series`` group (``docs/archive.md``)."""
+        """One column of a case file's ``series`` group (``docs/archive.md``), decoded to its
+        physical values (the archive stores columns delta- and quantum-coded)."""
         import h5py
+
+        from slitflow.archive.layout import decode_column
 
         path = self.path / "cases" / f"{case}.h5"
         if not path.is_file():
@@ -200,7 +206,7 @@ class Folder:
             group = f.get("series")
             if group is None or name not in group:
                 raise SourceError(f"{path}: no series {name!r}")
-            return np.asarray(group[name][()])
+            return np.asarray(decode_column(group[name]))
 
     def attr(self, case: str, name: str):
         """An attribute of a case file (``input_hash``, ``state``, ...)."""

@@ -4,9 +4,9 @@
 approach flow under the earlier definition (the gauge rows before t0, the "front"), the grains
 in the gauge at the design instant, and the wall time of the runs that reached the end time.
 Each is computed here from the archive's case files: the few series columns it needs, decoded
-by the archive's own reader of one dataset (``slitflow.archive.layout._get``: the compact
-coding's delta and quantum undone; reading the whole case, frames included, would make a
-render slow), so the write-up quotes the archive; the per-slope tables of the design
+by the archive's own reader of one dataset (``slitflow.archive.layout.decode_column``: the
+compact coding's delta and quantum undone; reading the whole case, frames included, would
+make a render slow), so the write-up quotes the archive; the per-slope tables of the design
 coefficients and of the static load come from ``metrics.csv`` / ``design.csv`` columns.
 """
 
@@ -21,7 +21,7 @@ import h5py
 import numpy as np
 import pandas as pd
 
-from slitflow.archive.layout import _get as decode
+from slitflow.archive.layout import decode_column
 from slitflow.metrics.tables import reference_sizes
 from slitflow.study.derive import APPROACH_GAUGE_HALF_LENGTH_D
 from slitflow.writeup.filters import fmt
@@ -39,7 +39,7 @@ def _case(path: str, case: str) -> tuple[pd.DataFrame, dict]:
     if not file.is_file():
         raise SourceError(f"{file}: no such case file")
     with h5py.File(file, "r") as h5:
-        series = pd.DataFrame({c: decode(h5["series"][c]) for c in _SERIES})
+        series = pd.DataFrame({c: decode_column(h5["series"][c]) for c in _SERIES})
         return series, json.loads(h5.attrs["case_json"])
 
 
