@@ -284,6 +284,25 @@ def critical_set(row, tag: str = "50") -> str:
     return f"[{fmt(low)}, {fmt(high)}]"
 
 
+def set_pieces(row, tag: str = "50") -> list[tuple[float, float]]:
+    """The pieces (low, high) of a fit row's profile-likelihood set, read back from the text
+    ``design.csv`` holds (``[3.63, 4.10] ∪ [5.20, inf)``, ``metrics.profile.ProfileSet.text``),
+    so that a sentence can name the gap between two pieces."""
+    text = critical_set(row, tag)
+    pieces = []
+    for part in text.split("∪"):
+        part = part.strip()
+        if part in ("∅", "-", ""):
+            continue
+        try:
+            lo, hi = (float(v) for v in part.strip("[]()").split(","))
+        except ValueError:
+            raise SourceError(f"Sc_over_D_{tag}_set: cannot read the piece {part!r} "
+                              f"of {text!r}") from None
+        pieces.append((lo, hi))
+    return pieces
+
+
 def pending_cases(A: Archives, folder: str) -> list[str]:
     """The cases of an archive that ``docs/reproduction/pending.json`` lists as still to run
     with the current deck."""
