@@ -176,3 +176,19 @@ def test_two_slit_rows_pair_each_case_with_its_one_slit_and_narrow_slit(A):
         assert 0 <= r["pct_at_peak_baseline"] <= r["pct_not_retained_baseline"]
     diffs = T2.spacing_differences(T)
     assert len(diffs) == 4 and min(diffs) >= 0
+
+
+def test_profile_sets_are_quoted_and_read_back_as_design_csv_gives_them(A):
+    """A union of pieces reads back piece by piece; a row without the set column falls back
+    to [low, high]; the committed per-slope rows read back to their low/high ends."""
+    row = pd.Series({"Sc_over_D_50_set": "(-inf, 0.94] ∪ [4.06, inf)"})
+    assert R.set_pieces(row) == [(-np.inf, 0.94), (4.06, np.inf)]
+    old = pd.Series({"Sc_over_D_90_low": -np.inf, "Sc_over_D_90_high": 3.4})
+    assert R.critical_set(old, "90") == "[-inf, 3.40]"
+    assert R.critical_set(pd.Series({"Sc_over_D_50_low": np.nan,
+                                     "Sc_over_D_50_high": np.nan})) == "-"
+    d = pd.read_csv(ARCHIVES / "design" / "design.csv")
+    for _, r in d[(d["level"] == "slope") & (d["status"] == "fitted")].iterrows():
+        pieces = R.set_pieces(r)
+        assert pieces[0][0] == pytest.approx(r["Sc_over_D_50_low"], abs=5e-3)
+        assert pieces[-1][1] == pytest.approx(r["Sc_over_D_50_high"], abs=5e-3)
