@@ -128,24 +128,13 @@ def replicate_table(A: Archives, cells=REPLICATE_CELLS) -> str:
     return markdown_table(head, rows)
 
 
-def near_any(values, wanted) -> np.ndarray:
-    """Which of ``values`` equal one of ``wanted`` to 1e-6 (S/r computed as S / r is not
-    always the integer it stands for, so an exact membership test would drop rows)."""
-    v = pd.to_numeric(pd.Series(values), errors="coerce").to_numpy(float)
-    return np.isclose(v[:, None], np.asarray(list(wanted), float)[None, :],
-                      rtol=0, atol=1e-6).any(axis=1)
-
-
 def design_runs(A: Archives, slope: float, slits=None, folder: str = "design") -> Table:
     """The open-barrier case rows of a design report's ``design.csv`` at one slope and the
     S/r of ``slits`` (one value or several; None: every S/r), by S/r and seed."""
-    d = A.folder(folder).design.where(level="case", closed=False, slope=slope)
+    conds = {"level": "case", "closed": False, "slope": slope}
     if slits is not None:
-        wanted = [slits] if isinstance(slits, float | int) else list(slits)
-        d = Table(d.frame[near_any(d.frame["slit_over_r"], wanted)], d.source)
-        if not len(d):
-            raise SourceError(f"{d.source}: no case row at {slope:g} deg, S/r {wanted}")
-    return d.sorted("slit_over_r", "seed")
+        conds["slit_over_r"] = list(slits) if isinstance(slits, list | tuple) else slits
+    return A.folder(folder).design.where(**conds).sorted("slit_over_r", "seed")
 
 
 @lru_cache(maxsize=256)
