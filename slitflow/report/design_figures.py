@@ -48,8 +48,8 @@ def fig_design_chart(metrics: pd.DataFrame, models: list[clogging.SlopeFit], con
                      out: Path) -> list[Path]:
     """P(clog) vs S/D, one panel per slope: the cell proportions with their Wilson intervals
     and n; the per-slope logistic fit with its band and S_c/D at P = 0.5 with its profile
-    interval (or, separated, the bracket shaded); and the fit with slope as a covariate,
-    evaluated at the panel's slope, dashed. ``models`` are the fits of the design table
+    set, each piece a bar (or, separated, the bracket shaded); and the fit with slope as a
+    covariate, evaluated at the panel's slope, dashed. ``models`` are the fits of the design table
     (:func:`slitflow.metrics.clogging.slope_fits` of ``metrics``), drawn, not fitted again."""
     o = clogging.open_outcomes(metrics)
     per_slope = {m.slope: m.fit for m in models if m.model == "per slope"}
@@ -62,47 +62,70 @@ def fig_design_chart(metrics: pd.DataFrame, models: list[clogging.SlopeFit], con
     xs_all = o["S_over_D"].to_numpy(float) if len(o) else np.array([1.0])
     for i, slope in enumerate(slopes):
         ax = axes[i // ncol][i % ncol]
-        g = o[o["slope"] == slope]
         c = f"C{i % 10}"
-        cells = g.groupby("S_over_D")["clogged"].agg(["sum", "count"])
-        ci = np.array([wilson_interval(int(k), int(n), confidence)
-                       for k, n in zip(cells["sum"], cells["count"], strict=True)]
-                      ).reshape(-1, 3)
-        xs = cells.index.to_numpy(float)
-        ax.errorbar(xs, ci[:, 0], yerr=[ci[:, 0] - ci[:, 1], ci[:, 2] - ci[:, 0]], fmt="o",
-                    color=c, capsize=3, ms=4, label=f"cells, Wilson {confidence:.0%}")
-        for x, pr, n in zip(xs, ci[:, 0], cells["count"], strict=True):
-            ax.annotate(f"{int(n)}", (x, pr), textcoords="offset points", xytext=(3, 3),
-                        fontsize=6, color=c)
-        fit = per_slope.get(slope, clogging.LogisticFit())
-        if fit.status == "fitted":
-            _draw_fit(ax, fit, xs_all, c, confidence, "-", "fit per slope")
-            sc = fit.critical.get(0.5)
-            if sc is not None and np.isfinite(sc.estimate):
-                left, right = xs_all.min() - 0.5, xs_all.max() + 0.5
-                lo, hi = (np.clip(v, left, right) for v in (sc.low, sc.high))
-                ax.plot([lo, hi], [0.5, 0.5], "-", color="k", lw=2.5, alpha=0.6,
-                        label="S_c/D (P=0.5), profile CI")
-                # an estimate beyond the tested widths: a triangle at the edge, pointing out
-                at = float(np.clip(sc.estimate, left, right))
-                mark = "D" if at == sc.estimate else (">" if sc.estimate > right else "<")
-                ax.plot([at], [0.5], mark, color="k", ms=4 if mark == "D" else 6)
-        elif fit.status in ("separated", "one outcome") and np.all(np.isfinite(fit.bracket)):
-            ax.axvspan(*sorted(fit.bracket), color=c, alpha=0.15, label="bracket (separated)")
+        _draw_cells(ax, o[o["slope"] == slope], c, confidence)
+        _draw_slope_fit(ax, per_slope.get(slope, clogging.LogisticFit()), xs_all, c, confidence)
         if slope in pooled and pooled[slope].fit.status == "fitted":
             lo, hi = pooled[slope].slopes
             _draw_fit(ax, pooled[slope].fit, xs_all, "0.3", confidence, "--",
                       f"slope covariate ({lo:g}–{hi:g}°)")
-        ax.set_title(f"θ = {slope:g}°", fontsize=9)
-        ax.set_ylim(-0.05, 1.05)
-        ax.grid(alpha=0.3)
-        if i % ncol == 0:
-            ax.set_ylabel("P(clog) [-]")
-        if i // ncol == nrow - 1 or i + ncol >= len(slopes):
-            ax.set_xlabel("S/D [-]")
-            ax.xaxis.set_tick_params(labelbottom=True)
+        _panel_axes(ax, slope, i, ncol, nrow, len(slopes))
     for j in range(len(slopes), nrow * ncol):
         axes[j // ncol][j % ncol].set_visible(False)
+    _shared_legend(fig, axes)
+    fig.tight_layout(rect=(0, 0.07 if nrow > 1 else 0.12, 1, 1))
+    return _save(fig, out, "design_chart")
+
+
+def _draw_cells(ax, g: pd.DataFrame, c: str, confidence: float) -> None:
+    """The clogged proportion of each S/D cell of one slope with its Wilson interval and n."""
+    cells = g.groupby("S_over_D")["clogged"].agg(["sum", "count"])
+    ci = np.array([wilson_interval(int(k), int(n), confidence)
+                   for k, n in zip(cells["sum"], cells["count"], strict=True)]
+                  ).reshape(-1, 3)
+    xs = cells.index.to_numpy(float)
+    ax.errorbar(xs, ci[:, 0], yerr=[ci[:, 0] - ci[:, 1], ci[:, 2] - ci[:, 0]], fmt="o",
+                color=c, capsize=3, ms=4, label=f"cells, Wilson {confidence:.0%}")
+    for x, pr, n in zip(xs, ci[:, 0], cells["count"], strict=True):
+        ax.annotate(f"{int(n)}", (x, pr), textcoords="offset points", xytext=(3, 3),
+                    fontsize=6, color=c)
+
+
+def _draw_slope_fit(ax, fit: clogging.LogisticFit, xs_all: np.ndarray, c: str,
+                    confidence: float) -> None:
+    """The per-slope fit with its band and S_c/D at P = 0.5 with each piece of its profile
+    set (cut at the plot's edge; an estimate beyond the tested widths a triangle at the edge,
+    pointing out), or the bracket of a separated fit shaded."""
+    if fit.status == "fitted":
+        _draw_fit(ax, fit, xs_all, c, confidence, "-", "fit per slope")
+        sc = fit.critical.get(0.5)
+        if sc is not None and np.isfinite(sc.estimate):
+            left, right = xs_all.min() - 0.5, xs_all.max() + 0.5
+            for lo, hi in sc.set.pieces:
+                if hi >= left and lo <= right:
+                    ax.plot(np.clip([lo, hi], left, right), [0.5, 0.5], "-", color="k",
+                            lw=2.5, alpha=0.6, label="S_c/D (P=0.5), profile set")
+            at = float(np.clip(sc.estimate, left, right))
+            mark = "D" if at == sc.estimate else (">" if sc.estimate > right else "<")
+            ax.plot([at], [0.5], mark, color="k", ms=4 if mark == "D" else 6)
+    elif fit.status in ("separated", "one outcome") and np.all(np.isfinite(fit.bracket)):
+        ax.axvspan(*sorted(fit.bracket), color=c, alpha=0.15, label="bracket (separated)")
+
+
+def _panel_axes(ax, slope: float, i: int, ncol: int, nrow: int, n: int) -> None:
+    """Title, limits and grid of panel ``i``; labels on the left column and the bottom row."""
+    ax.set_title(f"θ = {slope:g}°", fontsize=9)
+    ax.set_ylim(-0.05, 1.05)
+    ax.grid(alpha=0.3)
+    if i % ncol == 0:
+        ax.set_ylabel("P(clog) [-]")
+    if i // ncol == nrow - 1 or i + ncol >= n:
+        ax.set_xlabel("S/D [-]")
+        ax.xaxis.set_tick_params(labelbottom=True)
+
+
+def _shared_legend(fig, axes) -> None:
+    """One legend below the panels, each label once."""
     handles = {}
     for ax in axes.flat:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
@@ -110,8 +133,6 @@ def fig_design_chart(metrics: pd.DataFrame, models: list[clogging.SlopeFit], con
     if handles:
         fig.legend(handles.values(), handles.keys(), loc="lower center", ncol=4, fontsize=7,
                    bbox_to_anchor=(0.5, 0.0))
-    fig.tight_layout(rect=(0, 0.07 if nrow > 1 else 0.12, 1, 1))
-    return _save(fig, out, "design_chart")
 
 
 def fig_alpha_froude(cases: pd.DataFrame, out: Path) -> list[Path]:
