@@ -104,7 +104,8 @@ def test_every_table_of_render_markdown_is_in_the_papers_units(tmp_path):
 
     from slitflow.metrics.case import CaseResult
     from slitflow.metrics.config import DEFAULT
-    from slitflow.report.build import ReportResult, render_markdown
+    from slitflow.report.build import ReportResult
+    from slitflow.report.markdown import render_markdown
 
     (tmp_path / "study.json").write_text(json.dumps({
         "name": "units", "cases": [{"id": "a"}, {"id": "b"}],

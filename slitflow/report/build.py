@@ -1,5 +1,6 @@
 """Build a study's report: metrics.csv, replicates.csv, metrics.h5, figures, report.md/html
-(and comparison.csv against a baseline study).
+(and comparison.csv against a baseline study). The Markdown itself is
+:mod:`slitflow.report.markdown`, a function per section.
 
 Everything is written atomically (:mod:`slitflow.atomic`: a temporary file in the same folder,
 then :func:`os.replace`), so a reader never sees half a file even if the report is interrupted.
@@ -9,41 +10,35 @@ flagged; neither stops the report.
 
 from __future__ import annotations
 
-import html
-import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from slitflow.atomic import atomic_write_text
-from slitflow.folders import StudyFolder, load_manifest
+from slitflow.folders import StudyFolder
 from slitflow.io.h5.metrics import write_metrics_h5
 from slitflow.metrics.baseline import baseline_comparison
 from slitflow.metrics.case import CaseResult
 from slitflow.metrics.classes import class_table
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.study import (
-    axis_columns,
     compute_study,
     fill_f0,
     replicate_keys,
     replicate_summary,
 )
 from slitflow.report.design import DesignTables, design_table
-from slitflow.report.tables import BOOL, GIVEN, format_value, markdown_table
-
-#: Columns shown in report.md (all of them are in metrics.csv), in the units and precision of
-#: the paper (:mod:`slitflow.report.tables`).
-TABLE = ["case", "slope", "slit_over_r", "t0", "arch_height_over_Hbar", "pct_not_retained",
-         "F_max_N", "F_max_N_ma", "M_max_over", "F_over_F0", "F_over_Fst", "t_lag", "froude",
-         "jammed", "t_clog"]
+from slitflow.report.markdown import markdown_to_html, render_markdown
 
 
 @dataclass
 class ReportResult:
+    """What :func:`build_report` computed and wrote: the metrics and replicate tables, each
+    case's result, the baseline comparison, the design tables, the per-class table, the
+    figures and pictures, and the notes; ``out`` is where the files went."""
+
     study_dir: Path
     metrics: pd.DataFrame
     summary: pd.DataFrame
@@ -59,149 +54,6 @@ class ReportResult:
 
     def __post_init__(self):
         self.out = self.study_dir if self.out is None else self.out
-
-
-def _fmt(v) -> str:
-    """One value as given (:data:`slitflow.report.tables.GIVEN`), never with an exponent."""
-    return format_value(v, BOOL if isinstance(v, bool | np.bool_) else GIVEN)
-
-
-def _md_table(df: pd.DataFrame, cols) -> list[str]:
-    """``df`` as a Markdown table of the columns ``cols``: registered keys, ``(key, header)``
-    pairs or :class:`~slitflow.report.tables.Column` (:func:`~slitflow.report.tables.column`)."""
-    return markdown_table(df, cols)
-
-
-def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
-    df, root = rep.metrics, rep.out
-    study = load_manifest(rep.study_dir)
-    done = df[df["state"] == "done"]
-    skipped = df[df["state"] != "done"]
-    flagged = [(cid, r) for cid, r in rep.results.items()
-               if r.row.get("state") == "done" and r.problems]
-    out = [f"# slitflow report: {study.get('name', rep.study_dir.name)}", "",
-           f"{len(df)} cases: {len(done)} done, {len(skipped)} skipped, "
-           f"{len(flagged)} flagged. Metric definitions: docs/metrics.md "
-           "(paper Section 3). Tables in the paper's units (kN, kN m, s), "
-           "`metrics.csv` in SI.", "", "## Metrics", ""]
-    axes = [(c, c) for c in axis_columns(df)]
-    out += _md_table(done, TABLE[:3] + axes + TABLE[3:])
-    out += ["", "Full table: `metrics.csv` (one row per case); replicate statistics and "
-            "clogging probability: `replicates.csv`; arrays: `metrics.h5`.", ""]
-    per_opening = [dict(o, case=cid) for cid, r in rep.results.items()
-                   if r.row.get("state") == "done" for o in r.openings]
-    if per_opening:
-        out += ["## Per opening", "",
-                "Passed grains are given to the opening whose rectangle holds their (y, z) at "
-                "the gauge, else to the nearest (docs/metrics.md); the masses add up to the "
-                "passed mass. Arch height over the opening's height, at the last frame. "
-                "Columns `passed_mass_o<k>`, `pct_passed_o<k>`, `arch_height_o<k>` of "
-                "`metrics.csv`.", ""]
-        out += _md_table(pd.DataFrame(per_opening), [
-            "case", "opening", "y_low", "y_high", "z_low", "z_high", "passed_mass",
-            "pct_passed", "arch_height_over_H"])
-        out.append("")
-    per_class = rep.classes
-    if per_class is not None and not per_class.empty:
-        out += ["## Per size class", "",
-                "Each size class of the grain-size distribution: released and passed mass "
-                "(passed grains given to the class of the nearest diameter), the percentage of "
-                "the class that passed, and the retained grains of the class upstream of the "
-                "barrier at the last frame with their mean and highest centre above the bed "
-                "(docs/metrics.md). Full table: `classes.csv`.", ""]
-        out += _md_table(per_class, ["case", "size_class", "diameter", "released_mass",
-                                     "passed_mass", "pct_passed", "deposit_count",
-                                     "deposit_mean_height", "deposit_max_height"])
-        out.append("")
-    if not rep.summary.empty and "clog_probability" in rep.summary:
-        s = rep.summary[~rep.summary["closed"].astype(bool)]
-        if not s.empty:
-            out += ["## Replicates and clogging probability", ""]
-            out += _md_table(s, ["slope", "slit_over_r", *axes, "n", "n_jammed",
-                                 "clog_probability",
-                                 ("clog_ci_low", f"{cfg.confidence:.0%} CI low"),
-                                 "clog_ci_high", "F_max_N_mean", "F_max_N_std",
-                                 "pct_not_retained_mean", "pct_not_retained_std"])
-            out.append("")
-    out += sweep_section(study, rep.summary, axes)
-    if rep.comparison is not None:
-        out += ["## Against the baseline", "",
-                "Each case beside the baseline's case of the same slope, packing seed and open "
-                "width (summed slit width): `comparison.csv`.", ""]
-        out += _md_table(rep.comparison, [
-            "case", "baseline_case", "open_over_r", "slit_count", "slit_spacing",
-            "pct_not_retained", "pct_not_retained_baseline", "jammed", "jammed_baseline",
-            "arch_height_over_Hbar", "arch_height_over_Hbar_baseline", "F_over_F0",
-            "F_over_F0_baseline", "F_max_ratio"])
-        out.append("")
-    if rep.design is not None:
-        from slitflow.report.design import markdown_section
-        out += markdown_section(rep.design.fits, rep.design.cases, cfg)
-    out += ["## Skipped and flagged cases", ""]
-    if skipped.empty and not flagged:
-        out.append("None.")
-    for _, r in skipped.iterrows():
-        out.append(f"- **{r['case']}** skipped: state `{r['state']}`"
-                   + (f", {r['flags']}" if r["flags"] else ""))
-    for cid, r in flagged:
-        out.append(f"- **{cid}** flagged: {'; '.join(r.flags)}")
-    notes = [f"- {cid}: {'; '.join(r.flags)}" for cid, r in rep.results.items()
-             if r.ok and r.flags and not r.problems]
-    if notes:
-        out += ["", "Notes:", ""] + notes
-    out += [""] + [f"- {n}" for n in rep.notes]
-    if rep.figures:
-        out += ["", "## Figures", ""]
-        for title, paths in rep.figures.items():
-            rel = paths[0].relative_to(root).as_posix()
-            svg = paths[1].relative_to(root).as_posix() if len(paths) > 1 else None
-            out += [f"### {title}", "", f"![{title}]({rel})", ""]
-            if svg:
-                out += [f"SVG: [{svg}]({svg})", ""]
-    if rep.pictures is not None:
-        from slitflow.render.report import markdown_section as pictures_section
-        out += pictures_section(rep.pictures, root, rep.archive)
-    out += ["## Settings", "", "```", json.dumps(cfg.to_dict(), indent=1), "```", ""]
-    return "\n".join(out)
-
-
-def sweep_section(study: dict, summary: pd.DataFrame, axes: list[tuple[str, str]]) -> list[str]:
-    """The swept fields (study.json ``axes``) and the replicate means at every point of the
-    sweep, open and closed barriers; nothing for a study without ``[sweep.fields]``."""
-    listed = [a for a in study.get("axes", []) if isinstance(a, dict)]
-    if not listed:
-        return []
-    out = ["## Swept fields", ""]
-    for a in listed:
-        values = ", ".join(_fmt(v) for v in a.get("values", []))
-        out.append(f"- `{a.get('field')}` (case ids and `run --filter`: `{a.get('name')}`): "
-                   f"{values}")
-    out += ["", "Each point of the sweep is a replicate group of its own: the means below pool "
-            "only the packing seeds of one slope, S/r and swept-field point, and F0 comes from "
-            "the closed barrier of the same point. One figure per field under Figures "
-            "(`figures/fig_sweep_<field>.png`).", ""]
-    if not summary.empty:
-        out += _md_table(summary, ["slope", "slit_over_r", "closed", *axes, "n",
-                                   "pct_not_retained_mean", "pct_not_retained_std",
-                                   "F_max_N_mean", "F_over_F0_mean",
-                                   "arch_height_over_Hbar_mean"])
-        out.append("")
-    return out
-
-
-def markdown_to_html(md: str, title: str) -> str:
-    """``report.md`` as a standalone HTML page (CommonMark plus tables, by markdown-it-py; raw
-    HTML in the text is escaped, not passed through)."""
-    from markdown_it import MarkdownIt
-
-    body = MarkdownIt("commonmark", {"html": False}).enable("table").render(md)
-    css = ("body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}"
-           "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #ccc;"
-           "padding:2px 6px;text-align:left;font-variant-numeric:tabular-nums}"
-           "pre{background:#f4f4f4;padding:.5em}"
-           "img{max-width:100%}")
-    return (f"<!doctype html>\n<html><head><meta charset='utf-8'><title>{html.escape(title)}"
-            f"</title><style>{css}</style></head><body>\n{body}</body></html>\n")
 
 
 def _io_hooks(case_dir: Path, *, h5: bool, vtk: bool) -> list[str]:
@@ -261,17 +113,49 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
                  pool: Sequence[str | Path] = (),
                  baseline: str | Path | None = None,
                  pictures: bool = True) -> ReportResult:
-    """Compute every metric of a study (or an archive) and write the report files into ``out``
-    (default: the study folder). From an archive the per-case ``case.h5`` and ParaView files
-    are not written (their dumps are not archived); everything else is the same. The finished
-    cases of the studies or archives ``pool`` that are further replicates of this study's cases
-    join the replicate statistics (``replicates.csv``) only (:func:`pooled_replicates`).
-    With a ``baseline`` study or archive, each case is set beside the baseline's case of the
-    same open width (``comparison.csv``, :func:`~slitflow.metrics.baseline.baseline_comparison`)
-    and a slope without a closed barrier of its own takes F0 from the baseline's.
-    ``pictures``: rendered 3-D pictures of every finished case (:mod:`slitflow.render.report`),
-    drawn in a second process while the figures are made, skipped with a note where there is
-    no GL context."""
+    """Compute every metric of a study (or an archive) and write the report files.
+
+    Parameters
+    ----------
+    study_dir : path
+        A run study folder or an archive.
+    cfg : MetricsConfig
+        The metric settings (``slitflow report``'s options, ``docs/metrics.md``).
+    figures, h5, vtk, pictures : bool
+        Draw the figures; write each case's ``case.h5`` and ParaView files (not from an
+        archive: its dumps are not archived); render the 3-D pictures of every finished case
+        (:mod:`slitflow.render.report`, in a second process while the figures are made;
+        skipped with a note where there is no GL context).
+    progress : callable, optional
+        Called with each case id as its metrics are computed.
+    out : path, optional
+        Where the report files go (default: the study folder).
+    pool : sequence of path
+        Studies or archives whose finished cases that are further replicates of this study's
+        cases join the replicate statistics (``replicates.csv``) and the design table only
+        (:func:`pooled_replicates`).
+    baseline : path, optional
+        A study or archive each case is set beside, by open width (``comparison.csv``,
+        :func:`~slitflow.metrics.baseline.baseline_comparison`); a slope without a closed
+        barrier of its own takes F0 from the baseline's.
+
+    Returns
+    -------
+    ReportResult
+        The tables, results, figures and pictures the files were written from.
+
+    Notes
+    -----
+    The steps: the metrics, each case's data files, the baseline, the pooled replicates, the
+    tables (every file written atomically, so a reader never sees half a file even if the
+    report is interrupted), metrics.h5 and the figures (the pictures drawn meanwhile), then
+    report.md and report.html. A case that has not finished is listed as skipped, a case with
+    corrupt output as flagged; neither stops the report.
+
+    Examples
+    --------
+    >>> rep = build_report("docs/reproduction/paper", out="/tmp/r")  # doctest: +SKIP
+    """
     from slitflow.archive.layout import is_archive
 
     root = Path(study_dir)
@@ -279,60 +163,24 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
     dest.mkdir(parents=True, exist_ok=True)
     archive = is_archive(root)
     df, results = compute_study(root, cfg, progress=progress)
-    notes: list[str] = []
-    if archive:
-        notes.append("Source is an archive (docs/archive.md): per-case case.h5 and ParaView "
-                     "files are not written from it; the tables and figures are.")
-    else:
-        folders = StudyFolder(root).folders_by_id()
-        for cid, res in results.items():
-            if res.ok:
-                extra = _io_hooks(folders[cid].path, h5=h5, vtk=vtk)
-                res.flags.extend(extra)
-                if extra:
-                    i = df.index[df["case"] == cid][0]
-                    df.at[i, "flags"] = "; ".join(res.flags)
-    comparison = None
-    if baseline is not None:
-        base, _ = compute_study(Path(baseline), cfg)
-        borrowed = fill_f0(df, base)
-        if borrowed:
-            notes.append(f"F0 of {len(borrowed)} case(s) from the closed barriers of {baseline} "
-                         "(this study has none at their slope).")
-        comparison = baseline_comparison(df, base)
-        notes.append(f"Baseline {baseline}: {len(comparison)} case(s) paired by slope, model, "
-                     "rolling, packing seed and open width.")
+    notes = _case_files(root, df, results, archive, h5=h5, vtk=vtk)
+    comparison = _against_baseline(df, baseline, cfg, notes)
     pooled, pool_notes = pooled_replicates(df, pool, cfg)
     notes += pool_notes
     everything = pd.concat([df.assign(source=root.resolve().name), pooled], ignore_index=True)
-    summary = replicate_summary(everything, cfg)
-    design = design_table(everything, cfg)
-    per_class = class_table(results)
-    rep = ReportResult(root, df, summary, results, notes=notes, out=dest, archive=archive,
-                       comparison=comparison, design=design, classes=per_class)
-    atomic_write_text(dest / "metrics.csv", df.to_csv(index=False))
-    if comparison is not None:
-        atomic_write_text(dest / "comparison.csv", comparison.to_csv(index=False))
-    atomic_write_text(dest / "replicates.csv", summary.to_csv(index=False))
-    if not per_class.empty:
-        atomic_write_text(dest / "classes.csv", per_class.to_csv(index=False))
-    atomic_write_text(dest / "design.csv", design.csv.to_csv(index=False))
+    rep = ReportResult(root, df, replicate_summary(everything, cfg), results, notes=notes,
+                       out=dest, archive=archive, comparison=comparison,
+                       design=design_table(everything, cfg), classes=class_table(results))
+    _write_tables(rep, dest)
     drawing = None
     if pictures:
         from slitflow.render.report import PicturesInBackground
         dirs = None if archive else StudyFolder(root).case_dir_names()
         drawing = PicturesInBackground(root, df, dest, archive=archive, dirs=dirs)
     try:
-        write_metrics_h5(dest / "metrics.h5", df, summary, results, cfg)
+        write_metrics_h5(dest / "metrics.h5", df, rep.summary, results, cfg)
         if figures:
-            from slitflow.report.design_figures import design_figures
-            from slitflow.report.figures import all_figures
-            from slitflow.report.sweep_figures import sweep_figures
-            figs = all_figures(df, results, summary, dest / "figures", comparison)
-            figs.update(design_figures(everything, design, cfg.confidence, dest / "figures"))
-            sweeps = sweep_figures(summary, dest / "figures")  # shown before the per-case ones
-            per_case = {k: v for k, v in figs.items() if k.startswith("Case ")}
-            rep.figures = {k: v for k, v in figs.items() if k not in per_case} | sweeps | per_case
+            rep.figures = _draw_figures(rep, everything, cfg, dest / "figures")
     except BaseException:
         if drawing is not None:
             drawing.cancel()
@@ -343,3 +191,65 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
     atomic_write_text(dest / "report.md", md)
     atomic_write_text(dest / "report.html", markdown_to_html(md, f"slitflow report {root.name}"))
     return rep
+
+
+def _case_files(root: Path, df: pd.DataFrame, results: dict[str, CaseResult], archive: bool,
+                *, h5: bool, vtk: bool) -> list[str]:
+    """Each finished case's ``case.h5`` and ParaView files (a run folder only), their flags
+    added to its row; returns the report's notes so far."""
+    if archive:
+        return ["Source is an archive (docs/archive.md): per-case case.h5 and ParaView "
+                "files are not written from it; the tables and figures are."]
+    folders = StudyFolder(root).folders_by_id()
+    for cid, res in results.items():
+        if res.ok:
+            extra = _io_hooks(folders[cid].path, h5=h5, vtk=vtk)
+            res.flags.extend(extra)
+            if extra:
+                i = df.index[df["case"] == cid][0]
+                df.at[i, "flags"] = "; ".join(res.flags)
+    return []
+
+
+def _against_baseline(df: pd.DataFrame, baseline: str | Path | None, cfg: MetricsConfig,
+                      notes: list[str]) -> pd.DataFrame | None:
+    """``comparison.csv`` against ``baseline`` (None without one), and F0 borrowed from its
+    closed barriers for the slopes that have none here; notes say both."""
+    if baseline is None:
+        return None
+    base, _ = compute_study(Path(baseline), cfg)
+    borrowed = fill_f0(df, base)
+    if borrowed:
+        notes.append(f"F0 of {len(borrowed)} case(s) from the closed barriers of {baseline} "
+                     "(this study has none at their slope).")
+    comparison = baseline_comparison(df, base)
+    notes.append(f"Baseline {baseline}: {len(comparison)} case(s) paired by slope, model, "
+                 "rolling, packing seed and open width.")
+    return comparison
+
+
+def _write_tables(rep: ReportResult, dest: Path) -> None:
+    """metrics.csv, comparison.csv (with a baseline), replicates.csv, classes.csv (graded
+    studies) and design.csv."""
+    atomic_write_text(dest / "metrics.csv", rep.metrics.to_csv(index=False))
+    if rep.comparison is not None:
+        atomic_write_text(dest / "comparison.csv", rep.comparison.to_csv(index=False))
+    atomic_write_text(dest / "replicates.csv", rep.summary.to_csv(index=False))
+    if rep.classes is not None and not rep.classes.empty:
+        atomic_write_text(dest / "classes.csv", rep.classes.to_csv(index=False))
+    atomic_write_text(dest / "design.csv", rep.design.csv.to_csv(index=False))
+
+
+def _draw_figures(rep: ReportResult, everything: pd.DataFrame, cfg: MetricsConfig,
+                  folder: Path) -> dict[str, list[Path]]:
+    """Every figure, by title, in report order: the study's, the design's, the swept
+    fields', then the per-case ones."""
+    from slitflow.report.design_figures import design_figures
+    from slitflow.report.figures import all_figures
+    from slitflow.report.sweep_figures import sweep_figures
+
+    figs = all_figures(rep.metrics, rep.results, rep.summary, folder, rep.comparison)
+    figs.update(design_figures(everything, rep.design, cfg.confidence, folder))
+    sweeps = sweep_figures(rep.summary, folder)  # shown before the per-case ones
+    per_case = {k: v for k, v in figs.items() if k.startswith("Case ")}
+    return {k: v for k, v in figs.items() if k not in per_case} | sweeps | per_case
