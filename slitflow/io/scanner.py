@@ -268,7 +268,7 @@ def read_header(sc: FileScanner) -> dict | None:
         if not s.startswith("ITEM:"):
             raise DumpFormatError(sc.path, no, f"expected an 'ITEM:' line, found {_show(ln)}")
         item = s[5:].strip()
-        if item == "NUMBER OF ATOMS":
+        if item in ("NUMBER OF ATOMS", "NUMBER OF ENTRIES"):  # ENTRIES: `dump local`
             meta["natoms"] = _int_line(sc, "number of atoms")
             if meta["natoms"] < 0:
                 raise DumpFormatError(sc.path, sc.line - 1, "negative number of atoms")
@@ -301,12 +301,13 @@ def read_header(sc: FileScanner) -> dict | None:
                 raise DumpFormatError(sc.path, got[1], f"bad time {_show(got[0])}") from None
         elif item == "UNITS":
             sc.readline()
-        elif item.startswith("ATOMS"):
-            names = item[len("ATOMS"):].split()
+        elif item.startswith(("ATOMS", "ENTRIES")):
+            word = "ATOMS" if item.startswith("ATOMS") else "ENTRIES"
+            names = item[len(word):].split()
             if not names:
-                raise DumpFormatError(sc.path, no, "'ITEM: ATOMS' line names no columns")
+                raise DumpFormatError(sc.path, no, f"'ITEM: {word}' line names no columns")
             if "natoms" not in meta:
-                raise DumpFormatError(sc.path, no, "frame has no 'ITEM: NUMBER OF ATOMS'")
+                raise DumpFormatError(sc.path, no, f"frame has no 'ITEM: NUMBER OF {word}'")
             meta["names"] = names
             return meta
         else:

@@ -23,6 +23,7 @@ from slitflow.prepare import deck, fingerprint
 from slitflow.prepare.barrier import Barrier, barrier_mesh, plane_mesh, write_stl
 from slitflow.prepare.bed import append_bed, bed_positions
 from slitflow.prepare.contact import contact_settings
+from slitflow.prepare.contacts import contact_section
 from slitflow.prepare.packing import (
     block_positions,
     footprint,
@@ -301,6 +302,7 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
         "bed": None if bed is None else dict(first=bed["first_id"], last=bed["last_id"],
                                              lift=bed["lift"], dump=BED_DUMP),
         "grains": "all" if bed is None else "flow",
+        "contacts": contact_section(out.contacts, g.length, g.width, g.height, g.lid),
         "settings": settings,  # for the manifest; no template renders it
     }
 
@@ -369,6 +371,8 @@ def build_case(case: dict) -> CaseFiles:
         "files": dict(FILES, deck=DECK, resume_deck=RESUME_DECK),
         "hashes": hashes,
     }
+    if ctx["contacts"] is not None:  # output.contacts: what the deck dumps, column by column
+        manifest["derived"]["contacts"] = ctx["contacts"]
     if bed is not None:  # not released mass: frozen, left out of every count
         manifest["derived"]["bed"] = bed
     if grains.summary is not None:

@@ -281,6 +281,11 @@ FIELDS: tuple[Field, ...] = (
       "Simulated time between LIGGGHTS thermo lines (progress).", lo=0.0, lo_open=True),
     F("output.restart_interval", "float", 5.0, "s", "Simulated time between restart files.",
       lo=0.0, lo_open=True),
+    F("output.contacts", "bool", False, "-", "Dump every contact force at each particle dump "
+      "for the contact stress of slitflow fields (docs/fields.md): grain pairs "
+      "(post/contacts_<step>.dump), grains on the barrier (post/wall_contacts_<step>.dump) "
+      "and the force of each plane wall on each grain (post/wall_forces_<step>.dump). Off: "
+      "the deck is the one without it, line for line."),
 )
 
 BY_PATH: dict[str, Field] = {f.path: f for f in FIELDS}
