@@ -1,9 +1,9 @@
 """The ``slitflow`` command: the one place for the command line of every stage.
 
 Each subcommand is a module of this package (``prepare``, ``run``, ``status``, ``report``,
-``render``, ``archive``, ``convert``, ``verify``, ``cancel``); the stages themselves hold no
-argument parsing. A subcommand module provides ``add_parser(subparsers)`` (which sets ``func`` on
-its parser) and a ``run(args) -> int``. Every error slitflow raises derives from
+``render``, ``archive``, ``fields``, ``convert``, ``verify``, ``cancel``); the stages themselves
+hold no argument parsing. A subcommand module provides ``add_parser(subparsers)`` (which sets
+``func`` on its parser) and a ``run(args) -> int``. Every error slitflow raises derives from
 :class:`slitflow.errors.SlitflowError`; it is printed one line per problem and exits with code 2,
 never as a traceback. Output to a reader that has gone (``slitflow report ... | head -1``) is
 dropped and the command finishes its work.
@@ -31,6 +31,8 @@ COMMANDS: dict[str, tuple[str, str | None]] = {
     "archive": ("slitflow.cli.archive", "a compact, self-describing copy of a study's results"),
     "render": ("slitflow.cli.render", "3-D pictures or a movie of a case or a study "
                                       "(off-screen)"),
+    "fields": ("slitflow.cli.fields", "coarse-grained density, velocity and stress fields of "
+                                      "a case (NetCDF, ParaView)"),
     "convert": ("slitflow.cli.convert", "convert LIGGGHTS text dumps to HDF5 or a ParaView time "
                                    "series"),
     "verify": ("slitflow.cli.verify", "check LIGGGHTS' contact laws against the kernel and "

@@ -50,6 +50,7 @@ CASE_FILES = {
     "out": "out.txt",
     "case_h5": "case.h5",
     "paraview": "paraview",
+    "fields": "fields",
 }
 #: The folders a run writes into.
 OUTPUT_DIRS = ("post", "restart")
