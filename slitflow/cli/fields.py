@@ -65,8 +65,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 def _out(args: argparse.Namespace, src) -> Path:
     if args.out is None:
-        if args.case.is_dir():
-            (args.case / CASE_FILES["fields"]).mkdir(exist_ok=True)
+        if args.case.is_dir():  # the folder is made once every option has passed
             return args.case / CASE_FILES["fields"] / "fields.nc"
         return Path(f"{src.case_id}_fields.nc")
     if args.out.suffix != ".nc":
@@ -98,6 +97,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"  frame {i}/{n}  t = {ref.time:.4g} s", file=sys.stderr)
 
     fs = compute(pl, progress=progress if len(pl.frames) > 1 else None)
+    out.parent.mkdir(exist_ok=True)
     write_netcdf(fs, out)
     g = pl.grid
     cells = " x ".join(str(g.n[a]) for a in g.resolved)
