@@ -6,12 +6,12 @@ grain 1 from grain 2 and ``l = r_1 - r_2`` (each pair once); for a wall (the bar
 plane wall, a fixed bed grain), the force of the wall on the grain and ``l = r_i - c`` from the
 contact point ``c`` to the centre (Weinhart, Thornton, Luding & Bokhove 2012, Granular Matter
 14:289, eq. 14 and their boundary term). The line integral is taken with the midpoint rule
-at points no further apart than a sixth of the kernel's cutoff (half the width of a Gaussian),
-each point's kernel normalised like a grain's, so the grid integral of ``sigma^c`` is
-``sum_c f_c (x) l_c`` exactly and a branch that ends on a wall keeps its stress in the flow.
-The symmetric part is kept (six components, :data:`~slitflow.fields.sums.TENSOR` order): the
-antisymmetric part belongs to the grains' spin balance, not to the stress a continuum model
-uses.
+at points no further apart than half the width of a Gaussian or a quarter of the cutoff of
+Lucy's and the Heaviside kernel, each point's kernel normalised like a grain's, so the grid
+integral of ``sigma^c`` is ``sum_c f_c (x) l_c`` exactly and a branch that ends on a wall
+keeps its stress in the flow. The symmetric part is kept (six components,
+:data:`~slitflow.fields.sums.TENSOR` order): the antisymmetric part belongs to the grains'
+spin balance, not to the stress a continuum model uses.
 
 The contacts come from the files of ``output.contacts`` (``docs/case-folder.md``), read with
 slitflow's dump reader.
@@ -174,5 +174,6 @@ def contact_stress(c: Contacts, grid: Grid, kernel: Kernel, w: float, domain: Do
 
 
 def contact_sample_spacing(kernel: Kernel, w: float) -> float:
-    """Largest distance between two points of the line integral [m]."""
-    return kernel.cutoff(w) / 6.0
+    """Largest distance between two points of the line integral [m]: half the width of a
+    Gaussian (its standard deviation), a quarter of the cutoff of the compact kernels."""
+    return 0.5 * w if kernel.name == "gauss" else 0.25 * kernel.cutoff(w)

@@ -137,13 +137,19 @@ def _weights(p: np.ndarray, lay: _Layout, domain: Domain) -> np.ndarray:
         wgt = 1.0
         for a in res:
             wgt = wgt * _expand(sum(k.factor(o, w) for o in opts[a]), a)
-    else:
-        wgt = profile({a: opts[a][0] for a in res})
+    else:  # radial: each image on the rows near its walls only
+        wgt = np.array(profile({a: opts[a][0] for a in res}))
         for combo in itertools.product(range(3), repeat=d):
-            if any(combo):
-                choice = {a: opts[a][i] for a, i in zip(res, combo, strict=True)}
-                if all(np.isfinite(choice[a]).any() for a in res):
-                    wgt = wgt + profile(choice)
+            if not any(combo):
+                continue
+            rows = np.ones(n, dtype=bool)
+            for a, i in zip(res, combo, strict=True):
+                if i:
+                    rows &= np.isfinite(opts[a][i][:, 0])
+            rows = np.flatnonzero(rows)
+            if rows.size:
+                choice = {a: opts[a][i][rows] for a, i in zip(res, combo, strict=True)}
+                wgt[rows] += _profile_sub(k, w, d, res, choice)
     wgt = np.array(np.broadcast_to(wgt * inbox, full))
     near = np.flatnonzero(domain.near_barrier(p[:, 0], c + float(g.cell[res].max())))
     if near.size:
