@@ -28,7 +28,7 @@ class Options:
     """What ``slitflow fields`` was asked (see ``docs/fields.md``)."""
 
     dims: str = "xz"
-    kernel: str = "gauss"
+    kernel: str = "lucy"
     width: float | None = None  # default: D50
     cell: tuple[float, ...] | None = None  # default: the width
     n: tuple[int, ...] | None = None
