@@ -102,6 +102,8 @@ BAD = [
     (["--n", "0"], "--n 0"),
     (["--cell", "-1"], "--cell -1"),
     (["--phi-min", "1.5"], "--phi-min 1.5"),
+    (["--dims", "xyz", "--cell", "0.004"], "--times/--cell"),  # 2 frames x 2.8e7 cells
+    (["--kernel", "cubic"], "argparse"),
 ]
 
 
@@ -111,7 +113,10 @@ def test_a_bad_option_is_one_line_exit_2_and_nothing_written(case, args, named):
     res = slitflow_cli("fields", str(case), *args)
     assert res.returncode == 2, res.stderr
     lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"error: {named}"), res.stderr
+    if named == "argparse":  # a choice argparse refuses: its usage line and one error line
+        assert lines[-1].startswith("slitflow fields: error: argument --kernel"), res.stderr
+    else:
+        assert len(lines) == 1 and lines[0].startswith(f"error: {named}"), res.stderr
     assert "Traceback" not in res.stderr
     assert sorted(p.relative_to(case) for p in case.rglob("*")) == before
 

@@ -23,6 +23,11 @@ from slitflow.fields.sums import TENSOR, grain_fields
 __all__ = ["FieldSet", "Options", "Plan", "compute", "plan"]
 
 
+#: The fields of every chosen frame are held in memory until they are written: at most this.
+MAX_BYTES = 2 * 2**30
+_VARIABLES_WITH_CONTACTS = 32  # grain fields, 2 x 6 stress components, invariants, ratios
+
+
 @dataclass(frozen=True)
 class Options:
     """What ``slitflow fields`` was asked (see ``docs/fields.md``)."""
@@ -96,6 +101,12 @@ def plan(source: Source, opts: Options) -> Plan:
     grid = make_grid(dims, box, cell=opts.cell, n=opts.n, ranges=opts.ranges, default_cell=w)
     frames = select_frames(source.frames, list(opts.times) if opts.times else None)
     use = source.contacts is not None and opts.contact_stress != "no"
+    need = len(frames) * grid.size * (_VARIABLES_WITH_CONTACTS if use else 14) * 8
+    if need > MAX_BYTES:
+        raise FieldsError(f"--times/--cell: {len(frames)} frames of {grid.size} cells hold "
+                          f"{need / 2**30:.1f} GiB of fields, more than "
+                          f"{MAX_BYTES / 2**30:.0f} GiB; choose fewer frames (--times) or "
+                          f"larger cells (--cell, --n)")
     if use:
         missing = [f for f in frames if not (source.path / source.contacts["pairs"].replace(
             "*", str(f.step))).is_file()]
