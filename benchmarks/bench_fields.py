@@ -75,12 +75,16 @@ def _all_fields(pos, vel, mass, radius, con, grid, kernel, w, dom, d50, rho_s, s
 
 
 def _timed(label: str, fn, repeat: int = 1):
-    best = math.inf
+    """Best wall time of ``repeat`` calls, and the CPU time of that call (on a machine shared
+    with other work the CPU time is what an idle one would take; numpy runs on one core)."""
+    best, cpu = math.inf, math.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = fn()
-        best = min(best, time.perf_counter() - t0)
-    print(f"  {label}: {best:.3f} s (best of {repeat})")
+        wall = time.perf_counter() - t0
+        if wall < best:
+            best, cpu = wall, time.process_time() - c0
+    print(f"  {label}: {best:.3f} s wall, {cpu:.3f} s CPU (best of {repeat})")
     return res, best
 
 

@@ -58,20 +58,24 @@ class Kernel:
 
     def __call__(self, r2: np.ndarray, w: float, d: int) -> np.ndarray:
         """Kernel values [1/m^d] at squared distances ``r2`` [m^2] in ``d`` dimensions (for
-        the Gaussian: on the axes; off them its cube cut is :meth:`factor`'s)."""
+        the Gaussian: on the axes; off them its cube cut is :meth:`factor`'s). The profile is
+        evaluated inside the cutoff only (most of a window of cells lies outside it)."""
         c = self.cutoff(w)
+        r2 = np.asarray(r2, dtype=float)
+        out = np.zeros(r2.shape)
         inside = r2 < c * c
+        r = r2[inside]
         if self.name == "gauss":
-            out = np.exp(r2 * (-0.5 / (w * w))) * (2.0 * math.pi * w * w) ** (-0.5 * d)
+            out[inside] = np.exp(r * (-0.5 / (w * w))) * (2.0 * math.pi * w * w) ** (-0.5 * d)
         elif self.name == "lucy":
-            q = np.sqrt(r2) / w
+            q = np.sqrt(r) * (1.0 / w)
             norm = {1: 5.0 / (4.0 * w), 2: 5.0 / (math.pi * w * w),
                     3: 105.0 / (16.0 * math.pi * w**3)}[d]
-            out = norm * (1.0 + 3.0 * q) * (1.0 - q) ** 3
+            out[inside] = norm * (1.0 + 3.0 * q) * (1.0 - q) ** 3
         else:
             vol = {1: 2.0 * w, 2: math.pi * w * w, 3: 4.0 * math.pi * w**3 / 3.0}[d]
-            out = np.full(np.shape(r2), 1.0 / vol)
-        return np.where(inside, out, 0.0)
+            out[inside] = 1.0 / vol
+        return out
 
 
 KERNELS: dict[str, Kernel] = {

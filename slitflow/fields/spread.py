@@ -118,7 +118,7 @@ def _weights(p: np.ndarray, lay: _Layout, domain: Domain) -> np.ndarray:
     g, res, n = lay.grid, lay.res, len(p)
     w, k = lay.w, lay.kernel
     d, c = len(res), lay.cutoff
-    coords, opts, inbox = [], {}, 1.0
+    coords, opts, inbox = [], {}, {}
     for a in range(3):
         if a not in res:
             coords.append(p[:, a].reshape(-1, 1, 1, 1))
@@ -127,18 +127,17 @@ def _weights(p: np.ndarray, lay: _Layout, domain: Domain) -> np.ndarray:
                        + 0.5) * g.cell[a]
         coords.append(_expand(x, a))
         opts[a] = _options(x, p[:, a:a + 1], domain.lo[a], domain.hi[a], c)
-        inbox = inbox * _expand(((x >= domain.lo[a]) & (x <= domain.hi[a])).astype(float), a)
+        inbox[a] = ((x >= domain.lo[a]) & (x <= domain.hi[a])).astype(float)
     full = (n, *lay.window)
-
-    def profile(choice: dict[int, np.ndarray]) -> np.ndarray:
-        return np.broadcast_to(_profile_sub(k, w, d, res, choice), full)
 
     if k.separable:  # the images of a box factor: one mirrored 1-D factor per axis
         wgt = 1.0
         for a in res:
-            wgt = wgt * _expand(sum(k.factor(o, w) for o in opts[a]), a)
-    else:  # radial: each image on the rows near its walls only
-        wgt = np.array(profile({a: opts[a][0] for a in res}))
+            wgt = wgt * _expand(sum(k.factor(o, w) for o in opts[a]) * inbox[a], a)
+        wgt = wgt if np.shape(wgt) == full else np.array(np.broadcast_to(wgt, full))
+    else:  # radial: each image, and the box's edge, on the rows near its walls only
+        wgt = _profile_sub(k, w, d, res, {a: opts[a][0] for a in res})
+        walled = np.zeros(n, dtype=bool)
         for combo in itertools.product(range(3), repeat=d):
             if not any(combo):
                 continue
@@ -146,11 +145,17 @@ def _weights(p: np.ndarray, lay: _Layout, domain: Domain) -> np.ndarray:
             for a, i in zip(res, combo, strict=True):
                 if i:
                     rows &= np.isfinite(opts[a][i][:, 0])
+            walled |= rows
             rows = np.flatnonzero(rows)
             if rows.size:
                 choice = {a: opts[a][i][rows] for a, i in zip(res, combo, strict=True)}
                 wgt[rows] += _profile_sub(k, w, d, res, choice)
-    wgt = np.array(np.broadcast_to(wgt * inbox, full))
+        rows = np.flatnonzero(walled)
+        if rows.size:
+            edge = 1.0
+            for a in res:
+                edge = edge * _expand(inbox[a][rows], a)
+            wgt[rows] *= edge
     near = np.flatnonzero(domain.near_barrier(p[:, 0], c + float(g.cell[res].max())))
     if near.size:
         pn = p[near]
@@ -166,7 +171,9 @@ def _weights(p: np.ndarray, lay: _Layout, domain: Domain) -> np.ndarray:
                     _profile_sub(k, w, d, res, {a: sub[a][i] for a, i in zip(res, combo,
                                                                               strict=True)}),
                     (near.size, *lay.window))
-            inb = inbox[near] if np.shape(inbox)[0] == n else inbox
+            inb = 1.0
+            for a in res:
+                inb = inb * _expand(inbox[a][near], a)
             wgt[near] += img * mask * inb
     wgt = wgt.reshape(n, -1)
     total = wgt.sum(axis=1) * lay.cell_area
