@@ -164,13 +164,18 @@ def _samples(c: Contacts, spacing: float) -> tuple[np.ndarray, np.ndarray]:
     return points, value[owner] / nq[owner][:, None]
 
 
-def contact_stress(c: Contacts, grid: Grid, kernel: Kernel, w: float, domain: Domain
-                   ) -> np.ndarray:
-    """``(6, nx, ny, nz)`` contact stress [Pa] of the contacts ``c``."""
-    if len(c) == 0:
-        return np.zeros((6, *grid.shape))
-    points, values = _samples(c, contact_sample_spacing(kernel, w))
-    return spread(points, values, grid, kernel, w, domain)
+def contact_stress(c: Contacts, grid: Grid, kernel: Kernel, w: float, domain: Domain,
+                   *, batch: int = 250_000) -> np.ndarray:
+    """``(6, nx, ny, nz)`` contact stress [Pa] of the contacts ``c``, ``batch`` contacts at a
+    time (their sample points, several per contact, are the bulk of the memory)."""
+    out = np.zeros((6, *grid.shape))
+    spacing = contact_sample_spacing(kernel, w)
+    for start in range(0, len(c), batch):
+        part = slice(start, start + batch)
+        sub = Contacts(c.start[part], c.end[part], c.force[part], c.kind[part])
+        points, values = _samples(sub, spacing)
+        out += spread(points, values, grid, kernel, w, domain)
+    return out
 
 
 def contact_sample_spacing(kernel: Kernel, w: float) -> float:
