@@ -148,6 +148,47 @@ def test_the_stress_on_the_barrier_face_is_the_force_liggghts_reports(deposit, k
     assert force == pytest.approx(fx, rel=0.05)
 
 
+ROUGH_SETTLED = """preset = "smoke"
+[geometry]
+bed = "rough"
+height = 0.7
+[particles]
+packing = "settled"
+[output]
+contacts = true
+"""
+
+
+def test_a_rough_bed_is_a_wall_of_fixed_grains(has_liggghts, tmp_path):
+    """The settled packing's deck (lid made after settling) and a rough bed both dump their
+    contacts; a contact with a fixed bed grain is a wall contact, its branch one radius from
+    the flowing grain's centre towards the bed grain, and the bed carries no mass."""
+    from slitflow.fields.contacts import KINDS, read_contacts
+
+    study = prepared_study(tmp_path, "smoke", ROUGH_SETTLED)
+    case = study / "theta40_closed"
+    liggghts.run("in.slitflow", case, output="out.txt", timeout=600)
+    src = open_source(case)
+    ref = src.frames[-1]
+    g = src.grains(ref)
+    assert len(g.ids) == 150  # the flowing grains only
+    c = read_contacts(case, ref.step, src.contacts, g.ids, g.pos, g.radius)
+    bed = c.kind == KINDS.index("bed")
+    assert bed.sum() > 10
+    branch = c.end[bed] - c.start[bed]
+    assert np.allclose(np.linalg.norm(branch, axis=1), g.radius[0], rtol=1e-6)
+    # the bed grain lies below, or beside a grain that fell between bed grains
+    assert np.max(c.start[bed, 2] - c.end[bed, 2]) < 0.02 * g.radius[0], np.sort(c.start[bed, 2] - c.end[bed, 2])[-3:]
+    assert c.force[bed, 2].sum() > 0  # and carries the flow
+    top = src.bed_top
+    p = plan(src, Options(dims="xz", times=("last",), ranges={"z": (top, 0.7)}))
+    fs = compute(p)
+    assert "bed_normal_stress" in fs.columns
+    inside = g.pos[:, 2] >= top
+    assert fs.variables["density"][0].sum() * p.grid.cell_volume == pytest.approx(
+        g.mass[inside].sum(), rel=5e-3)
+
+
 def test_the_contact_case_data_is_what_prepare_renders(tmp_path):
     """The committed deck is the one slitflow renders now (so the byte check above means the
     current template)."""

@@ -141,7 +141,7 @@ def _frame(p: Plan, ref: FrameRef) -> tuple[dict, dict, dict]:
     cols = {}
     if "z" in grid.dims:
         gz = float(np.linalg.norm(src.gravity))
-        at_bed = grid.lo[2] <= dom.lo[2] + 1e-12
+        at_bed = grid.lo[2] <= src.bed_top + 1e-9  # the lowest cells touch the bed
         if not p.contacts:
             for name in ("inertial_number", "friction_coefficient"):
                 out.setdefault(name, np.full(grid.shape, np.nan))

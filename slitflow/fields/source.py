@@ -97,6 +97,12 @@ class Source:
         t = math.radians(self.slope)
         return GRAVITY * np.array([math.sin(t), 0.0, -math.cos(t)])
 
+    @property
+    def bed_top(self) -> float:
+        """Height of the bed the flow rests on [m]: 0, or the top of a rough bed's grains."""
+        bed = self.case_json.get("derived", {}).get("bed")
+        return float(bed.get("lift", 0.0)) if isinstance(bed, dict) else 0.0
+
     def domain(self) -> Domain:
         """The box of the walls (the lid's height when there is one) less the barrier."""
         g = self.params.geometry
