@@ -1,13 +1,16 @@
 """The walls a kernel must not reach through: the domain's box and the barrier with its openings.
 
-Why renormalise rather than mirror: a grain next to the bed, a side wall or the barrier would
-put part of its kernel outside the flow; MercuryCG and Weinhart et al. (2012) let it leak (the
-fields then halve at a wall), the image method reflects it (exact for one plane, but the slit's
-edges and the corners of bed, side wall and barrier need images of images). Here each grain's
-kernel is normalised again over the cells it can see: cells whose centre lies inside the box
-and outside the barrier's solid, reached by a straight line that does not pass through the
-barrier except through an opening. The mass, momentum and stress of every grain and contact
-then stay in the flow, all of it, with any wall layout (``docs/fields.md``).
+Why mirror and then normalise: a grain next to the bed, a side wall or the barrier would put
+part of its kernel outside the flow. MercuryCG and Weinhart et al. (2012) let it leak (the
+fields then halve at a wall); renormalising each grain's kernel over the flow keeps the mass
+but not a uniform field (a uniform packing reads ln 2 = 69 % of itself at a wall under a
+renormalised Gaussian, and more a kernel further in). The image method reflects what would
+leave back in: a uniform field stays uniform up to the wall and the mass stays in. So
+:mod:`slitflow.fields.spread` mirrors each kernel in the box's walls (images of images in the
+corners) and in the barrier's face on the grain's side (:meth:`Domain.barrier_image`, only
+where the reflected line meets solid barrier), hides the cells the barrier stands in front of
+(:meth:`Domain.visible`), and then normalises each grain's weights on the grid, which takes up
+what the images miss (a slit's edges, the cells' discreteness) (``docs/fields.md``).
 
 The barrier is a slab ``x0 <= x <= x1`` (``x1 = x0`` for a thin plate) over the channel's
 width and height with rectangular openings (slits run the full height). A segment from a grain

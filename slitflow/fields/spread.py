@@ -2,13 +2,14 @@
 
 ``spread(points, values, ...)`` returns, for every quantity ``q``, the field
 ``F_q(cell) = sum_i values[i, q] * psi_i(cell)`` with ``psi_i`` point ``i``'s kernel sampled at
-the cell centres and normalised over the cells it can see (:mod:`slitflow.fields.boundary`):
-``sum_cells psi_i * cell_volume = 1``. The grid integral of every field therefore equals the
-sum of its values exactly (to rounding), for every kernel, width and grid, next to any wall:
-this is what makes the mass and momentum checks hold to 1e-12 rather than to a discretisation
-error (Goldhirsch 2010, Granular Matter 12:239, on why the coarse-grained fields must conserve
-exactly). A point whose kernel reaches no cell centre (a kernel narrower than the cells) puts
-its whole value into its own cell.
+the cell centres, mirrored in the walls, hidden behind the barrier and normalised over the
+cells it can see (:mod:`slitflow.fields.boundary`): ``sum_cells psi_i * cell_volume = 1``.
+The grid integral of every field therefore equals the sum of its values exactly (to
+rounding), for every kernel, width and grid, next to any wall: this is what makes the mass and
+momentum checks hold to 1e-15 rather than to a discretisation error (Goldhirsch 2010, Granular
+Matter 12:239, on why the coarse-grained fields must conserve exactly). A point whose kernel
+reaches no cell centre (a kernel narrower than the cells) puts its whole value into its own
+cell.
 
 How it is vectorised: each point sees a fixed window of ``m_a`` cells per resolved axis around
 it (``m_a = floor(2 c / dx_a) + 1`` for a cutoff ``c``). The grid is padded by a window on every
