@@ -4,8 +4,9 @@ Why mirror and then normalise: a grain next to the bed, a side wall or the barri
 part of its kernel outside the flow. MercuryCG and Weinhart et al. (2012) let it leak (the
 fields then halve at a wall); renormalising each grain's kernel over the flow keeps the mass
 but not a uniform field (a uniform packing reads ln 2 = 69 % of itself at a wall under a
-renormalised Gaussian, and more a kernel further in). The image method reflects what would
-leave back in: a uniform field stays uniform up to the wall and the mass stays in. So
+renormalised Gaussian, and more than itself a kernel width further in). The image method
+reflects what would leave back in: a uniform field stays uniform up to the wall and the mass
+stays in. So
 :mod:`slitflow.fields.spread` mirrors each kernel in the box's walls (images of images in the
 corners) and in the barrier's face on the grain's side (:meth:`Domain.barrier_image`, only
 where the reflected line meets solid barrier), hides the cells the barrier stands in front of
