@@ -36,6 +36,9 @@ CASE_FILES = {
     "gauge": "meshes/gauge.stl",
     "sink": "meshes/sink.stl",
     "dump": "post/particles_*.dump",
+    "contacts": "post/contacts_*.dump",
+    "wall_contacts": "post/wall_contacts_*.dump",
+    "wall_forces": "post/wall_forces_*.dump",
     "series": "post/series.txt",
     "passed_particles": "post/passed_particles.txt",
     "settle": "post/settle.txt",
@@ -48,6 +51,7 @@ CASE_FILES = {
     "out": "out.txt",
     "case_h5": "case.h5",
     "paraview": "paraview",
+    "fields": "fields",
 }
 #: The folders a run writes into.
 OUTPUT_DIRS = ("post", "restart")

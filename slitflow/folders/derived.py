@@ -179,6 +179,9 @@ class Derived:
         The grain-size draw, ``None`` for one diameter.
     settle : mapping or None
         The settle plan of a settled packing, ``None`` for the lattice.
+    contacts : mapping or None
+        What the deck dumps of the contacts (``output.contacts``: files and columns),
+        ``None`` without contact output.
 
     Notes
     -----
@@ -211,6 +214,7 @@ class Derived:
     bed: BedRecord | None = None
     grading: GradingRecord | None = None
     settle: Mapping | None = None
+    contacts: Mapping | None = None
     #: the keys the ``derived`` table held (what :meth:`missing` checks)
     present: frozenset = field(default=frozenset(), repr=False, compare=False)
 

@@ -257,6 +257,8 @@ def _derived(case: dict, c: Case, dt: float, dt_how: str, ctx: dict, barrier: Ba
         "released_mass": c.particles.count * settings.derived["mass"],
         "grain_mass": settings.derived["mass"],
     }
+    if ctx["contacts"] is not None:  # output.contacts: what the deck dumps, column by column
+        derived["contacts"] = ctx["contacts"]
     if bed is not None:  # not released mass: frozen, left out of every count
         derived["bed"] = bed
     if grains.summary is not None:

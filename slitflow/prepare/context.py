@@ -20,6 +20,7 @@ from slitflow.physics import GRAVITY
 from slitflow.prepare import deck
 from slitflow.prepare.barrier import Barrier
 from slitflow.prepare.contact import contact_settings
+from slitflow.prepare.contacts import contact_section
 from slitflow.prepare.packing import footprint
 from slitflow.study import grading
 from slitflow.study.derive import (
@@ -186,5 +187,6 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
         "bed": None if bed is None else dict(first=bed["first_id"], last=bed["last_id"],
                                              lift=bed["lift"], dump=BED_DUMP),
         "grains": "all" if bed is None else "flow",
+        "contacts": contact_section(out.contacts, g.length, g.width, g.height, g.lid),
         "settings": settings,  # for the manifest; no template renders it
     }
