@@ -41,6 +41,7 @@ from slitflow.fields.derived import column_quantities, dense_ratios, shear_rate
 from slitflow.fields.grid import make_grid
 from slitflow.fields.kernels import KERNELS
 from slitflow.fields.sums import TENSOR, grain_fields
+from slitflow.physics import GRAVITY
 
 ROOT = Path(__file__).resolve().parent.parent
 ARCHIVED = ROOT / "docs/reproduction/paper/cases/theta40_closed.h5"
@@ -70,7 +71,7 @@ def _all_fields(pos, vel, mass, radius, con, grid, kernel, w, dom, d50, rho_s, s
            **{f"velocity_{c}": g.velocity[k] for k, c in enumerate("xyz")},
            **{f"stress_{c}": total[k] for k, c in enumerate(TENSOR)}}
     out.update(dense_ratios(total, g.solid_fraction, rate, d50, rho_s, 0.25))
-    column_quantities(out, grid, slope, 9.81, 0.25, True)
+    column_quantities(out, grid, slope, GRAVITY, 0.25, True)
     return g
 
 

@@ -25,6 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from slitflow import liggghts  # noqa: E402
+from slitflow.folders import StudyFolder  # noqa: E402
 
 SLITFLOW = [sys.executable, "-m", "slitflow.cli"]
 
@@ -73,8 +74,7 @@ def overhead(study: Path, case: str, repeat: int, work: Path) -> dict:
 def study_wall(study: Path, jobs: int) -> tuple[float, list[dict]]:
     t = sh([*SLITFLOW, "run", str(study), "--jobs", str(jobs), "--quiet", "--force"],
            stdout=subprocess.DEVNULL)
-    cases = json.loads((study / "study.json").read_text())["cases"]
-    sts = [json.loads((study / c["dir"] / "status.json").read_text()) for c in cases]
+    sts = [json.loads(f.status_path.read_text()) for f in StudyFolder(study).cases()]
     return t, sts
 
 
