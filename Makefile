@@ -7,12 +7,14 @@ VENV    ?= .venv
 PYTHON  ?= python3
 SUDO    := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT     := DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends
-# Debian packages slitflow uses: LIGGGHTS itself and MPI for --np.
-DEB_PKGS := liggghts openmpi-bin
-# and those only the tests use: ParaView (pvpython) opening our .pvd under a virtual X server,
-# a single-node Slurm cluster for the cluster backend's integration test, and Chromium, the
-# headless browser tests/test_report_browser.py opens report.html in.
-TEST_DEB_PKGS := python3-paraview xvfb xauth slurm-wlm munge chromium
+# Debian packages slitflow uses: LIGGGHTS itself, MPI for --np, and ParaView's pvpython with a
+# virtual X server for `slitflow paraview CASE --screenshot` (Debian's ParaView renders only
+# with an X server).
+DEB_PKGS := liggghts openmpi-bin python3-paraview xvfb xauth
+# and those only the tests use: a single-node Slurm cluster for the cluster backend's
+# integration test, and Chromium, the headless browser tests/test_report_browser.py opens
+# report.html in.
+TEST_DEB_PKGS := slurm-wlm munge chromium
 
 .PHONY: demo test deps debs test-debs install-debs venv clean
 
@@ -30,15 +32,15 @@ install-debs:
 	done; \
 	if [ -n "$$missing" ]; then \
 	  echo "installing Debian packages:$$missing"; \
-	  $(SUDO) apt-get update -q && $(APT) $$missing; \
+	  $(SUDO) apt-get update -qq && $(APT) $$missing; \
 	fi
 
 venv: $(VENV)/.installed
 
 $(VENV)/.installed: pyproject.toml setup.py slitflow/io/_numkernel.c
 	@$(PYTHON) -m venv $(VENV) 2>/dev/null || { $(SUDO) apt-get update -q && $(APT) python3-venv python3-pip && $(PYTHON) -m venv $(VENV); }
-	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q -e '.[dev]'
+	$(VENV)/bin/pip install -qq --upgrade pip
+	$(VENV)/bin/pip install -qq -e '.[dev]'
 	@touch $@
 
 demo: deps

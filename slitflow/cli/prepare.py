@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from slitflow.errors import SlitflowError
-from slitflow.study.load import list_presets, load_study
+from slitflow.study.load import StudyError, list_presets, load_study
 from slitflow.study.toml_out import study_to_toml
 
 
@@ -31,6 +31,47 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
+def _outlet(manifest: dict) -> str:
+    """A case's outlet in words: closed, its declared openings, or its slits' width."""
+    b, c = manifest["derived"]["barrier"], manifest["case"]
+    if b.get("shut_openings") or c["closed"]:
+        return "closed"
+    if b.get("openings"):
+        n = len(b["openings"])
+        return f"{n} opening{'s' if n > 1 else ''}"
+    n = int(b.get("slit_count", 1))
+    return f"{n} x S={c['slit_width']:.4g} m" if n > 1 else f"S={c['slit_width']:.4g} m"
+
+
+def case_table(manifests: list[dict], states: list[str]) -> list[str]:
+    """One aligned line per case: id, slope, outlet, released grains and mass (and the fixed
+    grains of a rough bed), timestep, steps and what prepare did with it."""
+    rows = []
+    for m, state in zip(manifests, states, strict=True):
+        d = m["derived"]
+        count = (d["grading"]["count"] if d.get("grading")
+                 else m["parameters"]["particles"]["count"])
+        grains = f"{count} grains" + (f" + {d['bed']['count']} bed" if d.get("bed") else "")
+        rows.append([m["id"], f"θ={m['case']['slope']:g}", _outlet(m), grains,
+                     f"{d['released_mass']:.4g} kg", f"dt={d['timestep']:.3g} s",
+                     f"{d['steps']['end']} steps", state])
+    if not rows:
+        return []
+    widths = [max(len(r[k]) for r in rows) for k in range(len(rows[0]))]
+    right = {3, 4, 6}  # numbers right-aligned
+    return ["  ".join(v.rjust(w) if k in right else v.ljust(w)
+                      for k, (v, w) in enumerate(zip(r, widths, strict=True))).rstrip()
+            for r in rows]
+
+
+def _named(exc: SlitflowError, source: str) -> SlitflowError:
+    """The error of a case's inputs (a mesh the study names, a size class that drew no grain)
+    as a line that names the study file first, like the errors found while loading it."""
+    if isinstance(exc, StudyError):
+        return exc if exc.source != "study" else StudyError(exc.problems, source)
+    return type(exc)(f"{source}: {exc}")
+
+
 def run(args: argparse.Namespace) -> int:
     if args.list_presets:
         for name, desc in list_presets().items():
@@ -44,25 +85,27 @@ def run(args: argparse.Namespace) -> int:
         print(study_to_toml(study), end="")
         return 0
     from slitflow.prepare import prepare  # heavy imports only when needed
+    from slitflow.prepare.user_mesh import BarrierMeshError
 
     out = args.out or Path("runs") / study["study"]["name"]
-    result = prepare(study, out, force=args.force, dry_run=args.dry_run)
+    try:
+        result = prepare(study, out, force=args.force, dry_run=args.dry_run)
+    except (StudyError, BarrierMeshError) as exc:
+        raise _named(exc, str(args.study) if args.study else f"preset {args.preset}") from None
     verb = "would write" if args.dry_run else "wrote"
     print(f"study {study['study']['name']!r}: {len(result.cases)} cases in {out}")
-    for cf in result.cases:
-        c = cf.manifest["case"]
-        state = ("unchanged" if cf.case_id in result.unchanged else
-                 "replaced" if cf.case_id in result.replaced else verb)
-        d = cf.manifest["derived"]
-        print(f"  {cf.case_id:24s} theta={c['slope']:<5g} S={c['slit_width']:<7.4g}m "
-              f"dt={d['timestep']:.3g}s steps={d['steps']['end']:<8d} {state}")
+    states = ["unchanged" if cf.case_id in result.unchanged else
+              "replaced" if cf.case_id in result.replaced else verb for cf in result.cases]
+    for line in case_table([cf.manifest for cf in result.cases], states):
+        print("  " + line)
     if args.check and not args.dry_run:
         from slitflow.prepare.check import check_case
 
         failed = 0
+        width = max(len(cf.case_id) for cf in result.cases)
         for cf in result.cases:
             res = check_case(out / cf.case_id, steps=args.check_steps)
-            print(f"  check {cf.case_id:24s} {'ok' if res.ok else 'FAILED: ' + res.error}")
+            print(f"  check {cf.case_id:{width}s} {'ok' if res.ok else 'FAILED: ' + res.error}")
             failed += not res.ok
         if failed:
             print(f"{failed} deck(s) failed the LIGGGHTS check")

@@ -96,8 +96,13 @@ def run(args) -> int:
             if is_study:
                 rows = _rows(sources)
                 from slitflow.render.sheet import tiles_of
-                contact_sheet(tiles_of(res.pictures, rows), out / "contact_sheet.png",
-                              f"final deposits: oblique view, speed 0-{res.speed_max:g} m/s")
+                from slitflow.render.study import COLOURING_WORDS
+                ends = [p for p in res.pictures if p.moment.name == "end"]
+                colour = COLOURING_WORDS[ends[0].colouring] if ends else "speed"
+                contact_sheet(tiles_of(res.pictures, rows, res.tiles),
+                              out / "contact_sheet.png",
+                              f"final deposits: oblique view, coloured by {colour}",
+                              res.deposit)
             what = f"{len(res.pictures)} pictures of {len(sources)} case(s)"
     print(f"render: {what} -> {out}")
     for n in notes:

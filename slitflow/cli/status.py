@@ -33,6 +33,10 @@ def add_parser(sub) -> None:
     p.add_argument("--watch", nargs="?", type=float, const=2.0, default=None, metavar="SECONDS",
                    help="print the table again every SECONDS (default 2) until no case is "
                         "running or queued")
+    p.add_argument("--filter", action="append", default=None, metavar="KEY=VALUE",
+                   help="only the cases with this parameter, as for run: theta=30, Sr=6, "
+                        "closed=true, friction=0.4 (a swept field) ...; repeatable, all must "
+                        "hold")
     p.set_defaults(func=run)
 
 
@@ -116,30 +120,56 @@ def _wall(st: dict) -> float | None:
     return wall
 
 
+HEADERS = ("case", "state", "reason", "sim time [s]", "wall", "steps/s", "ETA", "restarts")
+RIGHT = {3, 4, 5, 6, 7}  # the numbers, right-aligned
+
+
+def _cells(st: dict) -> list[str]:
+    """The cells of one row (without the error, which ends the line)."""
+    state, reason = st["state"], st.get("reason") or "-"
+    if state == "unknown":
+        return [st["id"], state, reason, "-", "-", "-", "-", "-"]
+    prog = st.get("progress") if state == "running" else None
+    rate = eta = "-"
+    if isinstance(prog, dict):
+        rate = f"{prog.get('steps_per_s') or 0:.0f}"
+        eta = hms(prog.get("eta_s"))
+    restarts = st.get("restarts", 0)
+    return [st["id"], state, reason, _sim(st), hms(_wall(st)), rate, eta,
+            str(restarts if isinstance(restarts, int) else 0)]
+
+
 def table(sts: list[dict]) -> str:
-    lines = [f"{'case':24s} {'state':10s} {'reason':12s} {'sim time [s]':>16s} {'wall':>8s} "
-             f"{'steps/s':>8s} {'ETA':>8s} {'restarts':>8s}  error"]
-    for st in sts:
-        prog = st.get("progress") if st.get("state") == "running" else None
-        rate = eta = "-"
-        if isinstance(prog, dict):
-            rate = f"{prog.get('steps_per_s') or 0:.0f}"
-            eta = hms(prog.get("eta_s"))
-        state = st["state"]
-        restarts = st.get("restarts", 0)
-        if state == "unknown":
-            lines.append(f"{st['id']:24s} {state:10s} {st.get('reason') or '-':12s} "
-                         f"{'-':>16s} {'-':>8s} {'-':>8s} {'-':>8s} {'-':>8s}  {st['error']}")
-            continue
-        lines.append(f"{st['id']:24s} {state:10s} {st.get('reason') or '-':12s} {_sim(st):>16s} "
-                     f"{hms(_wall(st)):>8s} {rate:>8s} {eta:>8s} "
-                     f"{restarts if isinstance(restarts, int) else 0:>8d}  "
-                     f"{st.get('error') or ''}")
+    """One row per case, every column as wide as its widest cell (long case ids included),
+    then the count per state."""
+    rows = [list(HEADERS)] + [_cells(st) for st in sts]
+    errors = ["error"] + [st.get("error") or "" for st in sts]
+    widths = [max(len(r[k]) for r in rows) for k in range(len(HEADERS))]
+    lines = []
+    for r, err in zip(rows, errors, strict=True):
+        cells = [v.rjust(w) if k in RIGHT else v.ljust(w)
+                 for k, (v, w) in enumerate(zip(r, widths, strict=True))]
+        lines.append((" ".join(cells) + (f"  {err}" if err else "")).rstrip())
     counts: dict[str, int] = {}
     for st in sts:
         counts[st["state"]] = counts.get(st["state"], 0) + 1
-    lines.append(", ".join(f"{v} {k}" for k, v in sorted(counts.items())))
+    lines.append(", ".join(f"{v} {k}" for k, v in sorted(counts.items())) or "no case")
     return "\n".join(lines)
+
+
+def selected(study_dir: Path, filters: list[str] | None) -> set[str] | None:
+    """The ids of the cases matching every ``--filter`` (as ``run --filter``), None for all."""
+    if not filters:
+        return None
+    from slitflow.runner.plan import select_cases
+
+    if StudyFolder(study_dir).file("archive_index").is_file():
+        from slitflow.archive.read import read_manifest
+
+        manifest = read_manifest(Path(study_dir))
+    else:
+        manifest = load_manifest(study_dir)
+    return {c["id"] for c in select_cases(manifest, None, filters)}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -149,8 +179,11 @@ def run(args: argparse.Namespace) -> int:
 
         raise SlitflowError(f"--watch must be a positive number of seconds, not {watch}")
     stale = None
+    wanted = selected(args.study_dir, getattr(args, "filter", None))
     while True:
         sts = rows(args.study_dir)
+        if wanted is not None:
+            sts = [st for st in sts if st["id"] in wanted]
         archive = StudyFolder(args.study_dir).file("archive_index").is_file()
         if archive and stale is None and not args.json:
             stale = stale_text(args.study_dir, getattr(args, "study_file", None))

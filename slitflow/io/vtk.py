@@ -160,13 +160,9 @@ def write_vtp(path: str | os.PathLike, frame: Frame) -> Path:
 def stl_vtp_bytes(stl: str | os.PathLike) -> bytes:
     """A (barrier) STL mesh as the bytes of a ``.vtp`` triangle surface with shared
     vertices."""
-    import warnings
+    from slitflow.stl import read_mesh
 
-    import meshio
-
-    with warnings.catch_warnings():  # meshio probes ASCII files as binary first (overflow note)
-        warnings.simplefilter("ignore", RuntimeWarning)
-        mesh = meshio.read(stl)
+    mesh = read_mesh(stl)
     tris = [c.data for c in mesh.cells if c.type == "triangle"]
     if not tris:
         raise ValueError(f"{stl}: no triangles in the mesh")

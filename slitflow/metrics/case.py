@@ -31,7 +31,7 @@ from slitflow.metrics.tables import (
 #: Order of the per-case columns in metrics.csv (the study-level ones are appended later).
 COLUMNS = [
     "case", "slope", "slit_width", "slit_over_r", "S_over_D50", "S_over_Dmax", "slit_count",
-    "slit_spacing", "open_width", "closed", "replicate", "seed", "model",
+    "slit_spacing", "open_width", "open_area_ratio", "closed", "replicate", "seed", "model",
     "rolling", "state", "reason", "t_end", "t0", "arch_height_over_Hbar", "pct_not_retained",
     "F_max_N", "F_max_N_avg", "F_max_N_ma", "M_max_x", "M_max_over", "M_max_over_avg",
     "F_over_F0", "F_over_Fst", "F_st_N", "F0_N", "t_lag", "t_lag_ma", "jammed", "t_clog",
@@ -56,10 +56,15 @@ class CaseResult:
     arch: core.ArchResult | None = None
     series: pd.DataFrame | None = None
     flags: list[str] = field(default_factory=list)
-    #: Per opening of a barrier given by its openings (:mod:`slitflow.metrics.openings`).
+    #: Per opening of a barrier given by its openings (:mod:`slitflow.metrics.openings`);
+    #: ``series`` then has the columns passed_mass_o<k>, the mass passed through each.
     openings: list[dict] = field(default_factory=list)
     #: Per size class of a grain-size distribution (:mod:`slitflow.metrics.classes`).
     classes: list[dict] = field(default_factory=list)
+    #: The approach gauge's rows (time, count, vx, depth above the bed) with the grain size
+    #: and slope, when the deck printed them: what :func:`share_arrival` measures again at
+    #: the front's arrival time of the closed reference.
+    gauge: dict | None = None
 
     @property
     def problems(self) -> list[str]:
@@ -84,19 +89,33 @@ def blank_row(case_id: str, entry: dict | None = None) -> dict:
 
 
 def barrier_layout(cj: dict) -> dict:
-    """slit_count, slit_spacing [m] and open_width [m] (the summed width of the slits, 0 for a
-    closed barrier) of a case: what tells a one-slit barrier from a several-slit one of the same
-    slit width, and what makes barriers with different slit counts comparable."""
-    b = cj.get("parameters", {}).get("barrier", {}) or {}
+    """slit_count, slit_spacing [m], open_width [m] (the summed width of the slits, 0 for a
+    closed barrier) and open_area_ratio (the outlets' area over the barrier's, W H) of a case:
+    what tells a one-slit barrier from a several-slit one of the same slit width, what makes
+    barriers with different slit counts comparable, and what describes a barrier given by its
+    openings (their count, summed width and area) better than its narrowest opening."""
+    p = cj.get("parameters", {})
+    b = p.get("barrier", {}) or {}
+    g = p.get("geometry", {}) or {}
     c = cj["case"]
-    declared = openings_of(cj) if isinstance(cj.get("derived"), dict) else []
+    closed = bool(c["closed"])
+    face = float(g.get("width", math.nan)) * float(g.get("height", math.nan))
+    derived = cj.get("derived") if isinstance(cj.get("derived"), dict) else {}
+    declared = openings_of(cj) if derived else []
+    shut = (derived.get("barrier") or {}).get("shut_openings") or []
+    if shut:  # the closed reference of a barrier given by its openings: the same, shut
+        return {"slit_count": len(shut), "slit_spacing": 0.0, "open_width": 0.0,
+                "open_area_ratio": 0.0}
     if declared:  # a barrier given by its openings: their count and summed width in y
-        width = 0.0 if bool(c["closed"]) else sum(o[1] - o[0] for o in declared)
-        return {"slit_count": len(declared), "slit_spacing": 0.0, "open_width": width}
+        width = 0.0 if closed else sum(o[1] - o[0] for o in declared)
+        area = 0.0 if closed else sum((o[1] - o[0]) * (o[3] - o[2]) for o in declared)
+        return {"slit_count": len(declared), "slit_spacing": 0.0, "open_width": width,
+                "open_area_ratio": area / face}
     count = int(b.get("slit_count", 1))
     spacing = float(b.get("slit_spacing", 0.0)) if count > 1 else 0.0
-    width = 0.0 if bool(c["closed"]) else count * float(c["slit_width"])
-    return {"slit_count": count, "slit_spacing": spacing, "open_width": width}
+    width = 0.0 if closed else count * float(c["slit_width"])
+    return {"slit_count": count, "slit_spacing": spacing, "open_width": width,
+            "open_area_ratio": width / float(g.get("width", math.nan))}
 
 
 def failed_result(case_id: str, entry: dict | None, state: str, reason: str) -> CaseResult:
@@ -195,6 +214,12 @@ def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResu
             flags.append(f"mass balance off by {row['mass_balance_error']:.3g} kg "
                          f"(> one grain, {largest:.3g} kg)")
     ap, source = _approach(t, s, fm.t0, cfg)
+    gauge = None
+    if source == "series":
+        gauge = {"t": tt, "count": s["ap_count"].to_numpy(float),
+                 "vx": s["ap_vx"].to_numpy(float),
+                 "depth": above_bed(s["ap_depth"], cj), "diameter": case_geometry(cj)[1],
+                 "slope": float(c["slope"])}
     row.update(approach_depth=ap.depth, approach_velocity=ap.gauge_velocity,
                front_velocity=ap.front_velocity, froude=ap.froude, approach_source=source)
 
@@ -225,16 +250,18 @@ def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResu
             row["t_clog"] = core.clog_time(tt, pm, grain_mass, cfg)
     else:
         row["F_over_F0"] = 1.0
-    per_opening = []
+    per_opening, curves = [], None
     if openings_of(cj) and not c["closed"]:
-        per_opening = opening_rows(cj, t.passed, t.final, released, cfg)
+        per_opening, curves = opening_rows(cj, t.passed, t.final, released, cfg, tt)
         row.update(opening_columns(per_opening))
         if t.passed is None:
             flags.append("no passed_particles.txt: passed mass per opening is 0")
     per_class = class_rows(cj, t.passed, t.final)
     row["flags"] = "; ".join(flags)
+    if curves is not None:
+        s = s.assign(**{f"passed_mass_o{k + 1}": curve for k, curve in enumerate(curves)})
     return CaseResult(row, True, arch=arch, series=s, flags=flags, openings=per_opening,
-                      classes=per_class)
+                      classes=per_class, gauge=gauge)
 
 
 def case_metrics(case_dir: str | Path, cfg: MetricsConfig = DEFAULT) -> CaseResult:
@@ -247,3 +274,40 @@ def case_metrics(case_dir: str | Path, cfg: MetricsConfig = DEFAULT) -> CaseResu
     except CaseReadError as exc:
         return failed_result(case_dir.name, None, exc.state, str(exc))
     return metrics_from_tables(tables, cfg)
+
+
+def share_arrival(df: pd.DataFrame, results: dict[str, CaseResult],
+                  cfg: MetricsConfig = DEFAULT) -> list[str]:
+    """The approach flow of each open case measured up to the front's arrival at the barrier
+    plane, which its closed reference records, in place (``df`` and the results' rows).
+
+    Why: the approach metrics end at t0, the first force on the barrier. For a closed barrier
+    that is the moment the front reaches the barrier's plane; an open barrier feels nothing
+    while the front's leading grains run into an opening, so its t0 comes later, and the front
+    speed (the gauge distance over the travel time to t0) and Fr come out lower though the flow
+    is the same: with the same packing, bed and deck upstream, an open case and its closed
+    reference of the same slope, contact setting, swept-field point and packing seed run alike
+    until the front arrives. The closed reference's t0 is that arrival; the open case's own t0
+    (a paper metric) stays. Returns the cases whose approach was measured so."""
+    done = df[df["state"] == "done"]
+    keys = ["slope", "model", "rolling", "seed", *[c for c in df.columns if "." in str(c)]]
+    closed = {tuple(r[k] for k in keys): r for _, r in done[done["closed"].astype(bool)]
+              .iterrows()}
+    changed = []
+    for i, r in done[~done["closed"].astype(bool)].iterrows():
+        ref = closed.get(tuple(r[k] for k in keys))
+        res = results.get(r["case"])
+        if ref is None or res is None or res.gauge is None or not ref["t0"] <= r["t0"]:
+            continue
+        g = res.gauge
+        ap = core.approach_from_series(g["t"], g["count"], g["vx"], g["depth"],
+                                       float(ref["t0"]), diameter=g["diameter"],
+                                       slope_deg=g["slope"], cfg=cfg)
+        values = {"approach_depth": ap.depth, "approach_velocity": ap.gauge_velocity,
+                  "front_velocity": ap.front_velocity, "froude": ap.froude,
+                  "approach_source": f"series to t0 of {ref['case']}"}
+        for k, v in values.items():
+            df.at[i, k] = v
+        res.row.update(values)
+        changed.append(str(r["case"]))
+    return changed

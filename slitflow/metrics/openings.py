@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -95,33 +96,84 @@ def arch_by_opening(columns: dict, geom: core.SlitGeometry,
     return out
 
 
-def opening_rows(cj: dict, passed, final, released_mass: float, cfg: MetricsConfig = DEFAULT
-                 ) -> list[dict]:
-    """One dict per opening: its rectangle, passed mass, percentage of the released mass and
-    arch height (NaN without a last frame). ``passed`` is the passed-grain table (or None)."""
+def passed_curves(t, passed, masses, openings: Sequence[Sequence[float]]) -> np.ndarray | None:
+    """Passed mass [kg] through each opening at the times ``t`` (openings x len(t)): the
+    grains of the passed list summed in the order they crossed the gauge. None when the list
+    has no crossing times (a deck written without ``writeTime``)."""
+    t = np.asarray(t, float)
+    if passed is None or "time" not in passed:
+        return None
+    k = assign(passed["y"], passed["z"], openings)
+    crossed = np.asarray(passed["time"], float)
+    m = np.asarray(masses, float)
+    out = np.zeros((len(openings), t.size))
+    for j in range(len(openings)):
+        sel = k == j
+        order = np.argsort(crossed[sel], kind="stable")
+        when, cum = crossed[sel][order], np.cumsum(m[sel][order])
+        n = np.searchsorted(when, t, side="right")
+        out[j] = np.where(n > 0, cum[np.maximum(n - 1, 0)] if cum.size else 0.0, 0.0)
+    return out
+
+
+def opening_clogging(t, curve, grain_mass: float, arch: float, retained_ok: bool,
+                     cfg: MetricsConfig = DEFAULT) -> tuple[bool, float]:
+    """(jammed, t_clog) of one opening: the case's clogging rule
+    (:func:`slitflow.metrics.core.is_jammed`, :func:`~slitflow.metrics.core.clog_time`)
+    applied to the mass passed through that opening and its own arch height; the retention
+    condition (``clog_min_retained``) is the barrier's, ``retained_ok``, since the deposit
+    behind the barrier is one."""
+    own = replace(cfg, clog_min_retained=0.0)
+    jammed = retained_ok and core.is_jammed(t, curve, grain_mass, arch, own)
+    return bool(jammed), (core.clog_time(t, curve, grain_mass, cfg) if jammed else math.nan)
+
+
+def opening_rows(cj: dict, passed, final, released_mass: float, cfg: MetricsConfig = DEFAULT,
+                 t=None) -> tuple[list[dict], np.ndarray | None]:
+    """One dict per opening -- its rectangle, width, area, passed mass, percentage of the
+    released mass, arch height over its height (NaN without a last frame), jammed and t_clog
+    (from the passed list's crossing times on the series times ``t``) -- and the passed-mass
+    curves of :func:`passed_curves` (None without crossing times or ``t``)."""
     openings = openings_of(cj)
     geom, _ = case_geometry(cj)
+    curves = None
     if passed is not None and len(passed):
-        masses = passed_by_opening(passed["y"], passed["z"],
-                                   passed_masses(cj, passed["diameter"]), openings)
+        grain = passed_masses(cj, passed["diameter"])
+        masses = passed_by_opening(passed["y"], passed["z"], grain, openings)
+        if t is not None:
+            curves = passed_curves(t, passed, grain, openings)
     else:
         masses = np.zeros(len(openings))
+        if t is not None:
+            curves = np.zeros((len(openings), np.asarray(t).size))
     arch = (arch_by_opening(final.columns, geom, openings, cfg, grain_types(cj))
             if final is not None else np.full(len(openings), math.nan))
-    return [{"opening": k + 1, "y_low": o[0], "y_high": o[1], "z_low": o[2], "z_high": o[3],
-             "passed_mass": float(masses[k]),
-             "pct_passed": 100.0 * float(masses[k]) / released_mass,
-             "arch_height_over_H": float(arch[k])}
-            for k, o in enumerate(openings)]
+    grain_mass = float(cj["derived"]["grain_mass"])
+    passed_total = float(masses.sum())
+    retained_ok = (cfg.clog_min_retained <= 0
+                   or 1.0 - passed_total / released_mass >= cfg.clog_min_retained)
+    rows = []
+    for k, o in enumerate(openings):
+        jammed, t_clog = (math.nan, math.nan) if curves is None else opening_clogging(
+            t, curves[k], grain_mass, float(arch[k]), retained_ok, cfg)
+        rows.append({"opening": k + 1, "y_low": o[0], "y_high": o[1], "z_low": o[2],
+                     "z_high": o[3], "width": o[1] - o[0], "area": (o[1] - o[0]) * (o[3] - o[2]),
+                     "passed_mass": float(masses[k]),
+                     "pct_passed": 100.0 * float(masses[k]) / released_mass,
+                     "arch_height_over_H": float(arch[k]), "jammed": jammed, "t_clog": t_clog})
+    return rows, curves
 
 
 def opening_columns(rows: list[dict]) -> dict:
-    """The metrics.csv columns of the per-opening rows: passed_mass_o<k>, pct_passed_o<k>,
-    arch_height_o<k> (k from 1)."""
+    """The metrics.csv columns of the per-opening rows (k from 1): passed_mass_o<k> [kg],
+    pct_passed_o<k> [%], arch_height_over_Ho<k> (the arch height over opening k's height,
+    H_o<k>), jammed_o<k> and t_clog_o<k> [s]."""
     out = {}
     for r in rows:
         k = r["opening"]
         out[f"passed_mass_o{k}"] = r["passed_mass"]
         out[f"pct_passed_o{k}"] = r["pct_passed"]
-        out[f"arch_height_o{k}"] = r["arch_height_over_H"]
+        out[f"arch_height_over_Ho{k}"] = r["arch_height_over_H"]
+        out[f"jammed_o{k}"] = r["jammed"]
+        out[f"t_clog_o{k}"] = r["t_clog"]
     return out

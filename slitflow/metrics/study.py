@@ -23,7 +23,13 @@ import pandas as pd
 
 from slitflow.folders import load_manifest
 from slitflow.metrics import core
-from slitflow.metrics.case import COLUMNS, CaseResult, failed_result, metrics_from_tables
+from slitflow.metrics.case import (
+    COLUMNS,
+    CaseResult,
+    failed_result,
+    metrics_from_tables,
+    share_arrival,
+)
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.tables import CaseReadError, read_case_folder
 
@@ -33,6 +39,12 @@ NUMERIC = ["t0", "arch_height_over_Hbar", "pct_not_retained", "F_max_N", "F_max_
            "F_max_N_ma", "M_max_x", "M_max_over", "M_max_over_avg", "F_over_F0", "F_over_Fst",
            "F_st_N", "t_lag", "t_lag_ma", "t_clog", "approach_depth", "approach_velocity",
            "front_velocity", "froude"]
+
+
+#: Columns that describe a replicate group's outlet in the study's own measure (one value per
+#: group): S/D50 and S/D_max of a grain-size distribution, the summed width and open area
+#: ratio of a barrier given by its openings.
+DESCRIBE = ["S_over_D50", "S_over_Dmax", "open_width", "open_area_ratio"]
 
 
 def axis_columns(df: pd.DataFrame) -> list[str]:
@@ -99,6 +111,7 @@ def compute_study(study_dir: str | Path, cfg: MetricsConfig = DEFAULT,
     extra = [k for r in rows for k in r if k not in columns]  # the per-opening columns
     df = pd.DataFrame(rows, columns=columns + list(dict.fromkeys(extra)))
     fill_f0(df)
+    share_arrival(df, results, cfg)
     return df, results
 
 
@@ -177,6 +190,7 @@ def replicate_summary(df: pd.DataFrame, cfg: MetricsConfig = DEFAULT) -> pd.Data
     group = group_columns(done)
     for key, g in done.groupby(group, dropna=False, sort=True):
         r = dict(zip(group, key, strict=True))
+        r.update({c: g[c].iloc[0] for c in DESCRIBE if c in g})
         r["n"] = len(g)
         for m in NUMERIC:
             v = pd.to_numeric(g[m], errors="coerce") if m in g else pd.Series(dtype=float)

@@ -36,6 +36,8 @@ class Barrier:
     openings: tuple[tuple[float, float, float, float], ...] = ()
     #: The user's mesh file (barrier.mesh) the STL was read from, None when generated.
     mesh: str | None = None
+    #: The closed reference of a barrier given by its openings: those openings, shut.
+    shut: tuple[tuple[float, float, float, float], ...] = ()
 
     @property
     def closed(self) -> bool:
@@ -71,13 +73,16 @@ class Barrier:
 
     def describe(self) -> dict:
         d = asdict(self)
-        del d["openings"], d["mesh"]
+        del d["openings"], d["mesh"], d["shut"]
         d["slits"] = self.slits()
         if self.openings:
             d["openings"] = [list(o) for o in self.openings]
             d["mesh"] = self.mesh
         else:
             d["panels"] = self.panels()
+        if self.shut:
+            d["mesh"] = self.mesh
+            d["shut_openings"] = [list(o) for o in self.shut]
         d["reference_point"] = list(self.reference_point())
         return d
 

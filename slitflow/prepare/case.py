@@ -32,7 +32,7 @@ from slitflow.prepare.packing import (
     write_data_file,
 )
 from slitflow.prepare.pour import poured_graded
-from slitflow.prepare.user_mesh import check_user_mesh, read_user_mesh
+from slitflow.prepare.user_mesh import check_user_mesh, read_user_mesh, shut_openings
 from slitflow.study import grading
 from slitflow.study.derive import (
     APPROACH_GAUGE_HALF_LENGTH_D,
@@ -75,38 +75,56 @@ class CaseFiles:
 
 
 def make_barrier(case: dict | Case) -> Barrier:
-    """The case's barrier: slits, or the declared openings (the closed reference is always the
-    generated closed plate). With a user mesh its x span is the mesh's."""
+    """The case's barrier: slits, or the declared openings. The closed reference is the
+    generated closed plate, or for a user mesh that mesh with its openings shut; a user mesh's
+    x span is its own (which :func:`_user_mesh` checks against ``geometry.barrier_x`` and
+    ``geometry.barrier_thickness``)."""
     c = _typed(case)
     g, b = c.geometry, c.barrier
-    if b.openings and not c.case.closed:
-        x, thickness = g.barrier_x, g.barrier_thickness
-        if b.mesh is not None:
-            x, x_end = _user_mesh(c)[2]
-            thickness = x_end - x
-        return Barrier(x=x, width=g.width, height=g.height, thickness=thickness,
+    if b.mesh is not None:
+        x, x_end = _user_mesh(c)[2]
+        closed = c.case.closed
+        return Barrier(x=x, width=g.width, height=g.height, thickness=x_end - x,
                        slit_width=c.case.slit_width, slit_count=len(b.openings),
-                       openings=tuple(b.openings), mesh=b.mesh)
+                       openings=() if closed else tuple(b.openings), mesh=b.mesh,
+                       shut=tuple(b.openings) if closed else ())
+    if b.openings and not c.case.closed:
+        return Barrier(x=g.barrier_x, width=g.width, height=g.height,
+                       thickness=g.barrier_thickness, slit_width=c.case.slit_width,
+                       slit_count=len(b.openings), openings=tuple(b.openings))
     return Barrier(x=g.barrier_x, width=g.width, height=g.height,
                    thickness=g.barrier_thickness, slit_width=c.case.slit_width,
-                   slit_count=b.slit_count, slit_spacing=b.slit_spacing)
+                   slit_count=b.slit_count, slit_spacing=b.slit_spacing,
+                   shut=tuple(b.openings) if b.openings else ())
+
+
+#: How far [D, D50 for a distribution] a user mesh's upstream face and thickness may be from
+#: geometry.barrier_x and geometry.barrier_thickness (CAD rounding, float32 STL).
+MESH_POSITION_TOLERANCE_D = 0.01
 
 
 def _user_mesh(c: Case) -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
-    """The user's barrier mesh, read and checked against the case's domain and openings."""
+    """The user's barrier mesh, read and checked against the case's domain, position and
+    openings."""
     g = c.geometry
     points, tris = read_user_mesh(c.barrier.mesh)
+    d = grading.reference_diameter(c.to_dict()["particles"])
     span = check_user_mesh(c.barrier.mesh, points, tris, length=g.length, width=g.width,
                            height=g.height, block_front=g.block_front, gauge_x=gauge_x(c),
-                           openings=c.barrier.openings)
+                           openings=c.barrier.openings, barrier_x=g.barrier_x,
+                           thickness=g.barrier_thickness,
+                           position_tolerance=MESH_POSITION_TOLERANCE_D * d)
     return points, tris, span
 
 
 def barrier_surface(c: Case, barrier: Barrier) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices and triangles of the barrier the deck loads: the user's mesh or the generated."""
+    """Vertices and triangles of the barrier the deck loads: the user's mesh (its openings
+    shut for the closed reference) or the generated."""
     if barrier.mesh is not None:  # vertices a hair outside (float32 STL) onto the box's faces
         g = c.geometry
         points, tris = _user_mesh(c)[:2]
+        if barrier.shut:
+            points, tris = shut_openings(points, tris, barrier.shut)
         return np.clip(points, 0.0, [g.length, g.width, g.height]), tris
     return barrier_mesh(barrier)
 
@@ -185,6 +203,10 @@ def _data_bytes(c: Case, grains: Grains) -> bytes:
 
 
 def barrier_text(b: Barrier) -> str:
+    if b.shut and b.mesh is not None:
+        n = len(b.shut)
+        return f"a user mesh with its {n} opening{'s' if n > 1 else ''} shut as the closed " \
+               f"reference"
     if b.closed:
         return "no outlet as the closed reference"
     if b.openings:

@@ -40,10 +40,10 @@ class BarrierMeshError(SlitflowError):
 
 @functools.lru_cache(maxsize=8)
 def _read(path: str, _mtime_ns: int, _size: int) -> tuple[np.ndarray, np.ndarray]:
-    import meshio
+    from slitflow.stl import read_mesh
 
     try:
-        mesh = meshio.read(path)
+        mesh = read_mesh(path)
     except Exception as exc:  # meshio raises many kinds; each means "not a mesh"
         reason = " ".join(str(exc).split()) or type(exc).__name__
         raise BarrierMeshError(f"barrier.mesh = {path!r}: cannot be read as a triangle mesh "
@@ -101,9 +101,17 @@ def triangles_in_box(points: np.ndarray, triangles: np.ndarray, lo: Sequence[flo
 
 def check_user_mesh(path: str, points: np.ndarray, triangles: np.ndarray, *,
                     length: float, width: float, height: float, block_front: float,
-                    gauge_x: float, openings: Sequence[Sequence[float]]) -> tuple[float, float]:
+                    gauge_x: float, openings: Sequence[Sequence[float]],
+                    barrier_x: float | None = None, thickness: float | None = None,
+                    position_tolerance: float = TOLERANCE) -> tuple[float, float]:
     """The mesh's x span (x_min, x_max) [m] if it is a usable barrier, else
-    :class:`BarrierMeshError` naming the file and the first problem found."""
+    :class:`BarrierMeshError` naming the file and the first problem found.
+
+    With ``barrier_x`` and ``thickness`` (the study's ``geometry.barrier_x`` and
+    ``geometry.barrier_thickness``), the mesh's upstream face x_min and its thickness
+    x_max - x_min must agree with them within ``position_tolerance`` [m]: the gauge plane, the
+    approach gauge, a rough bed's gap and the metrics' slit window are placed from those two
+    fields, so a mesh elsewhere would be measured as a barrier where it is not."""
     lo, hi = points.min(axis=0), points.max(axis=0)
     t = TOLERANCE
     if lo[1] < -t or hi[1] > width + t or lo[2] < -t or hi[2] > height + t or lo[0] < -t \
@@ -112,6 +120,14 @@ def check_user_mesh(path: str, points: np.ndarray, triangles: np.ndarray, *,
             f"barrier.mesh = {path!r}: spans x {lo[0]:g}..{hi[0]:g}, y {lo[1]:g}..{hi[1]:g}, "
             f"z {lo[2]:g}..{hi[2]:g} m; must lie inside the domain 0..{length:g} x 0..{width:g}"
             f" x 0..{height:g} m (metres, channel frame)")
+    if barrier_x is not None and thickness is not None and (
+            abs(lo[0] - barrier_x) > position_tolerance
+            or abs((hi[0] - lo[0]) - thickness) > position_tolerance):
+        raise BarrierMeshError(
+            f"barrier.mesh = {path!r}: spans x {lo[0]:.6g}..{hi[0]:.6g} m (upstream face "
+            f"{lo[0]:.6g} m, thickness {hi[0] - lo[0]:.6g} m), but geometry.barrier_x = "
+            f"{barrier_x:g} and geometry.barrier_thickness = {thickness:g} m; set them to the "
+            f"mesh's (within {position_tolerance:.3g} m) or move the mesh")
     if lo[0] <= block_front or hi[0] >= gauge_x:
         raise BarrierMeshError(
             f"barrier.mesh = {path!r}: spans x {lo[0]:g}..{hi[0]:g} m; must lie downstream of "
@@ -128,3 +144,59 @@ def check_user_mesh(path: str, points: np.ndarray, triangles: np.ndarray, *,
                 f"crossed by {hit.size} triangle(s) of {path!r} (one at x {c[0]:.4g}, "
                 f"y {c[1]:.4g}, z {c[2]:.4g} m); an opening must be free of the mesh")
     return float(lo[0]), float(hi[0])
+
+
+def _border_vertices(points: np.ndarray, face: np.ndarray, rect: Sequence[float],
+                     tol: float) -> np.ndarray:
+    """Indices of the face vertices on the border of the rectangle ``rect`` (y0, y1, z0, z1)."""
+    y0, y1, z0, z1 = rect
+    y, z = points[:, 1], points[:, 2]
+    in_y = (y >= y0 - tol) & (y <= y1 + tol)
+    in_z = (z >= z0 - tol) & (z <= z1 + tol)
+    on_side = ((np.abs(y - y0) <= tol) | (np.abs(y - y1) <= tol)) & in_z
+    on_sill = ((np.abs(z - z0) <= tol) | (np.abs(z - z1) <= tol)) & in_y
+    return np.flatnonzero(face & (on_side | on_sill))
+
+
+def shut_openings(points: np.ndarray, triangles: np.ndarray,
+                  openings: Sequence[Sequence[float]]) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh with each opening shut: the closed reference of a user barrier.
+
+    Each opening gets a lid in the plane of the mesh's upstream face (x = x_min), normal
+    upstream: a fan of triangles from the opening's centre to its border, through every mesh
+    vertex that lies on that border in that plane (and its four corners), so that the lid
+    shares the mesh's vertices and edges there and the mesh stays conforming. The mesh's own
+    triangles are kept as they are, so the closed barrier is the open one with its openings
+    shut, at the same place and of the same thickness."""
+    pts = [np.asarray(points, float)]
+    tris = [np.asarray(triangles, np.int64)]
+    n = len(pts[0])
+    x = float(pts[0][:, 0].min())
+    face = np.abs(pts[0][:, 0] - x) <= TOLERANCE
+    for rect in openings:
+        y0, y1, z0, z1 = (float(v) for v in rect)
+        yc, zc = 0.5 * (y0 + y1), 0.5 * (z0 + z1)
+        idx, border = [], []
+        for i in _border_vertices(pts[0], face, rect, TOLERANCE):  # one per position
+            p = tuple(pts[0][i, 1:])
+            if not any(abs(b[0] - p[0]) <= TOLERANCE and abs(b[1] - p[1]) <= TOLERANCE
+                       for b in border):
+                idx.append(int(i))
+                border.append(p)
+        new = []
+        for corner in ((y0, z0), (y1, z0), (y1, z1), (y0, z1)):
+            if not any(abs(b[0] - corner[0]) <= TOLERANCE and abs(b[1] - corner[1]) <= TOLERANCE
+                       for b in border):
+                new.append((x, *corner))
+                idx.append(n + len(new) - 1)
+                border.append(corner)
+        new.append((x, yc, zc))
+        centre = n + len(new) - 1
+        pts.append(np.asarray(new, float))
+        n += len(new)
+        angle = [np.arctan2(b[1] - zc, b[0] - yc) for b in border]
+        ring = [idx[k] for k in np.argsort(angle, kind="stable")]
+        # counter-clockwise in (y, z) is a normal along +x: (centre, next, this) faces -x
+        tris.append(np.asarray([(centre, ring[(k + 1) % len(ring)], ring[k])
+                                for k in range(len(ring))], np.int64))
+    return np.concatenate(pts), np.concatenate(tris)

@@ -27,8 +27,23 @@ class Moment:
     step: int  # the dump frame shown
     time: float  # its time [s]
 
+    @property
+    def ends_later(self) -> bool:
+        """The end of a run that went on after its last dump frame (by 5 ms or more)."""
+        return self.name == "end" and self.target - self.time >= 0.005
+
+    def time_text(self) -> str:
+        """What the picture says of its time: the frame's, and for the end of a run that went
+        on after its last dump, the run's end too."""
+        if self.ends_later:
+            return f"t = {self.time:.2f} s (last dump; run ended at {self.target:.2f} s)"
+        return f"t = {self.time:.2f} s"
+
     def caption(self) -> str:
         title = TITLES[self.name]
+        if self.ends_later:
+            return (f"end of the run at t = {self.target:.2f} s (last dump frame "
+                    f"t = {self.time:.2f} s)")
         if self.name == "end" or math.isnan(self.target):
             return f"{title}, t = {self.time:.2f} s"
         return (f"{title} (t = {self.target:.3f} s from the force series; "
@@ -48,16 +63,18 @@ def series_times(series, cfg=None) -> tuple[float, float]:
 
 
 def pick_moments(steps: Sequence[int], timestep: float, t0: float, t_peak: float,
-                 names: Sequence[str] = ("arrival", "peak", "end")) -> list[Moment]:
+                 names: Sequence[str] = ("arrival", "peak", "end"),
+                 end_time: float = math.nan) -> list[Moment]:
     """The moments ``names`` among the dump frames ``steps``: the frame nearest to ``t0``, to
-    ``t_peak``, and the last frame. A moment whose time is unknown (NaN: the flow never reached
-    the barrier) is left out; so is one that falls on the frame the end or an earlier moment
-    shows."""
+    ``t_peak``, and the last frame (whose target is the run's ``end_time``, when known: a run
+    ends between two dumps as a rule). A moment whose time is unknown (NaN: the flow never
+    reached the barrier) is left out; so is one that falls on the frame the end or an earlier
+    moment shows."""
     if len(steps) == 0:
         return []
     s = np.asarray(sorted(steps), np.int64)
     times = s * float(timestep)
-    targets = {"arrival": t0, "peak": t_peak, "end": math.nan}
+    targets = {"arrival": t0, "peak": t_peak, "end": float(end_time)}
     index = {}
     for name in names:
         target = float(targets[name])

@@ -1,5 +1,6 @@
-"""One frame of a case -> one picture: the scene, the grains coloured by speed, a colour bar,
-the time, drawn off-screen by VTK (through pyvista) with a study's camera.
+"""One frame of a case -> one picture: the scene, the grains coloured by speed (or, in a
+deposit, by height or size class), a colour bar, the time, drawn off-screen by VTK (through
+pyvista) with a study's camera.
 
 A :class:`Painter` holds one off-screen window for many pictures: a report of fifty cases opens
 one GL context, not fifty, and between pictures only the grains (and, between cases, the barrier)
@@ -29,12 +30,13 @@ from slitflow.render.scene import (
     barrier_polydata,
     bed_mesh,
     far_wall_mesh,
+    grain_classes,
     grain_points,
     grains_cloud,
     outline_mesh,
 )
 
-__all__ = ["VIEWS", "WINDOW", "Painter", "png_bytes", "write_png"]
+__all__ = ["COLOURINGS", "VIEWS", "WINDOW", "Painter", "png_bytes", "write_png"]
 
 #: Picture size in pixels (width, height).
 WINDOW = (800, 450)
@@ -43,6 +45,13 @@ VIEWS = {"oblique": "oblique view from upstream",
          "slit": "through the slit from downstream (the grains within 4 D upstream of the "
                  "barrier and in the slit)"}
 COLORMAP = "viridis"
+#: What the grains are coloured by: the point array, the colour bar's title, its colour map.
+#: Speed shows a moving flow; a deposit at rest is one colour in speed, so it is coloured by
+#: what differs there: the height of each grain (one grain size) or its size class (a
+#: grain-size distribution).
+COLOURINGS = {"speed": ("speed", "speed [m/s]", COLORMAP),
+              "height": ("height", "height z [m]", "cividis"),
+              "class": ("class", "size class (1 = finest)", "turbo")}
 #: Fragment code of a grain's splat: the disc of the square, darkened towards its rim (a sphere
 #: lit from the camera); outside the disc nothing is drawn.
 SPHERE_SPLAT = """//VTK::Color::Impl
@@ -112,26 +121,22 @@ class Painter:
         from vtkmodules.vtkRenderingCore import vtkActor
         from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPointGaussianMapper
 
-        lut = pv.LookupTable(cmap=COLORMAP)
-        lut.scalar_range = (0.0, self.cameras.speed_max)
+        self._luts = {name: pv.LookupTable(cmap=cmap)
+                      for name, (_, _, cmap) in COLOURINGS.items()}
         m = vtkOpenGLPointGaussianMapper()
         m.SetInputData(grains_cloud(np.zeros((0, 3)), [], []))
         m.SetScaleArray("radius")
         m.SetScaleFactor(1.0)
         m.SetSplatShaderCode(SPHERE_SPLAT)
         m.EmissiveOff()
-        m.SetLookupTable(lut)
-        m.SetScalarRange(0.0, self.cameras.speed_max)
         m.SetScalarModeToUsePointFieldData()
-        m.SelectColorArray("speed")
         m.SetColorModeToMapScalars()
         m.ScalarVisibilityOn()
         actor = vtkActor()
         actor.SetMapper(m)
         self.plotter.renderer.AddActor(actor)
         bar = vtkScalarBarActor()
-        bar.SetLookupTable(lut)
-        bar.SetTitle("speed [m/s]")
+        self._bar = bar
         bar.SetNumberOfLabels(5)
         bar.SetLabelFormat("%.3g")
         bar.SetPosition(0.89, 0.08)
@@ -146,7 +151,35 @@ class Painter:
         bar.GetTitleTextProperty().SetFontSize(14)
         bar.GetLabelTextProperty().SetFontSize(12)
         self.plotter.renderer.AddViewProp(bar)
+        self._grains = actor
+        self.colour_by("speed")
         return actor
+
+    def colour_by(self, colouring: str, scene: CaseScene | None = None) -> None:
+        """Colour the grains by ``colouring`` (a key of :data:`COLOURINGS`) on the study's
+        scale: speed from 0 to the cameras' speed scale, height from the bed to the top of
+        the domain, the size classes 1..K of the scene."""
+        if colouring not in COLOURINGS:
+            raise ValueError(f"unknown colouring {colouring!r}")
+        array, title, _ = COLOURINGS[colouring]
+        n = max(1, scene.n_types if scene is not None else 1)
+        lo, hi = {"speed": (0.0, self.cameras.speed_max),
+                  "height": (0.0, scene.height if scene is not None else 1.0),
+                  "class": (0.5, n + 0.5)}[colouring]
+        lut = self._luts[colouring]
+        if colouring == "class":
+            lut.n_values = n
+        lut.scalar_range = (lo, hi)
+        m = self._grains.GetMapper()
+        m.SetLookupTable(lut)
+        m.SetScalarRange(lo, hi)
+        m.SelectColorArray(array)
+        self._bar.SetLookupTable(lut)
+        self._bar.SetTitle(title)
+        self._bar.SetNumberOfLabels(n if colouring == "class" else 5)
+        self._bar.SetLabelFormat("%.0f" if colouring == "class" else "%.3g")
+        self.colouring = colouring
+        self.colour_range = (lo, hi)
 
     # ------------------------------------------------------------------ case and frame
 
@@ -192,20 +225,25 @@ class Painter:
         p.renderer.ResetCameraClippingRange()
 
     def draw(self, scene: CaseScene, columns: dict, time: float, view: str = "oblique",
-             label: str = "") -> np.ndarray:
-        """The picture (h, w, 3 uint8) of one frame's ``columns`` at ``time`` [s]."""
+             label: str = "", colouring: str = "speed", time_text: str = "",
+             bar: bool = True) -> np.ndarray:
+        """The picture (h, w, 3 uint8) of one frame's ``columns`` at ``time`` [s], the grains
+        coloured by ``colouring`` (:data:`COLOURINGS`); ``time_text`` replaces the label's
+        ``t = ...``; without the colour ``bar`` for a tile of a contact sheet, which shows
+        one bar for all its tiles."""
         if view not in VIEWS:
             raise ValueError(f"unknown view {view!r}")
         self._set_case(scene)
+        span = (-np.inf, np.inf)
         if view == "slit":
             d = 2.0 * float(np.median(columns["radius"])) if len(columns["radius"]) else 0.0
-            x_min = self.cameras.barrier_x - SLIT_DEPTH_D * d
-            pos, r, speed = grain_points(columns, scene.n_types, x_min,
-                                         self.cameras.slit_x_max)
-        else:
-            pos, r, speed = grain_points(columns, scene.n_types)
-        self._set_grains(grains_cloud(pos, r, speed))
-        self._label.SetInput(f"{label or scene.case_id}   t = {time:.2f} s")
+            span = (self.cameras.barrier_x - SLIT_DEPTH_D * d, self.cameras.slit_x_max)
+        pos, r, speed = grain_points(columns, scene.n_types, *span)
+        classes = grain_classes(columns, scene.n_types, *span)
+        self.colour_by(colouring, scene)
+        self._bar.SetVisibility(bar)
+        self._set_grains(grains_cloud(pos, r, speed, classes))
+        self._label.SetInput(f"{label or scene.case_id}   {time_text or f't = {time:.2f} s'}")
         self._set_view(view)
         return self.snapshot()
 

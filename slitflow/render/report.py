@@ -13,7 +13,7 @@ from pathlib import Path
 import pandas as pd
 
 from slitflow.folders import STUDY_FILES
-from slitflow.render.study import StudyPictures
+from slitflow.render.study import COLOURING_WORDS, StudyPictures
 
 __all__ = ["PicturesInBackground", "markdown_section", "report_pictures"]
 
@@ -21,9 +21,10 @@ FOLDER = STUDY_FILES["pictures"]
 SHEET = "contact_sheet.png"
 
 
-def _moment_times(row) -> tuple[float, float]:
+def _moment_times(row) -> tuple[float, float, float]:
+    """(t0, t of F_max^N, end of the run) [s] of a metrics row."""
     t0, lag = float(row.get("t0", math.nan)), float(row.get("t_lag", math.nan))
-    return t0, t0 + lag
+    return t0, t0 + lag, float(row.get("t_end", math.nan))
 
 
 def report_pictures(root: Path, df: pd.DataFrame, dest: Path, *, archive: bool,
@@ -46,13 +47,17 @@ def report_pictures(root: Path, df: pd.DataFrame, dest: Path, *, archive: bool,
     out = dest / FOLDER
     res = render_sources(sources, out, times=times)
     res.notes = notes + res.notes
-    made = contact_sheet(tiles_of(res.pictures, rows), out / SHEET,
-                         f"final deposits: oblique view, speed 0-{res.speed_max:g} m/s")
+    ends = [p for p in res.pictures if p.moment.name == "end"]
+    colour = COLOURING_WORDS[ends[0].colouring] if ends else "speed"
+    made = contact_sheet(tiles_of(res.pictures, rows, res.tiles), out / SHEET,
+                         f"final deposits: oblique view, coloured by {colour}", res.deposit)
+    res.tiles = {}  # in memory for the sheet only, not sent back to the report
     if made is not None:
         res.sheet = made[0]
         if made[1]:
-            res.notes.append(f"contact sheet: {made[1]} case(s) share a slope and S/r with "
-                             "an earlier case; each cell shows the first in study order")
+            res.notes.append(f"contact sheet: {made[1]} case(s) share a slope, outlet and "
+                             "swept-field value with an earlier case (replicates); each cell "
+                             "shows the first in study order")
     return res
 
 
@@ -152,9 +157,12 @@ def markdown_section(pics: StudyPictures | None, root: Path, archive: bool) -> l
               "Each case at the first arrival, at the peak load (the dump frame nearest to "
               "t0 and to t(F_max^N) of the metrics; dumps are written every "
               "`output.dump_interval`) and at the end.")
+    deposit = {p.colouring for p in pics.pictures if p.moment.name == "end"}
+    words = " or ".join(sorted(COLOURING_WORDS[c] for c in deposit if c != "speed")) or "speed"
     out += ["Rendered off-screen with VTK (docs/pictures.md). Grains are spheres of their "
-            "radius coloured by speed (the same scale, 0 to "
-            f"{pics.speed_max:g} m/s, for every case), the barrier translucent, the channel in "
+            "radius, the moving frames coloured by speed (the same scale, 0 to "
+            f"{pics.speed_max:g} m/s, for every case), the end of each run, a deposit at rest, "
+            f"by {words} (one scale for the study too), the barrier translucent, the channel in "
             "its own frame (x down the slope, z normal to the bed); the fixed grains of a "
             "rough bed are not drawn. The same two cameras for every case of the study: an "
             "oblique view from upstream, and a view through the slit from downstream (only "
@@ -162,14 +170,15 @@ def markdown_section(pics: StudyPictures | None, root: Path, archive: bool) -> l
             + source, ""]
     if pics.sheet is not None:
         rel = pics.sheet.relative_to(root).as_posix()
-        out += ["### Contact sheet: final deposits by slope and S/r", "",
+        out += ["### Contact sheet: final deposits by slope and outlet", "",
                 f"![contact sheet]({rel})", ""]
     for cid in dict.fromkeys(p.case_id for p in pics.pictures):
         out += [f"### {cid}", ""]
         mine = pics.of_case(cid)
         out.append(" ".join(f"![{p.caption}]({p.path.relative_to(root).as_posix()})"
                             for p in mine))
-        out += [""] + [f"- {p.view}: {p.moment.caption()}" for p in mine] + [""]
+        out += [""] + [f"- {p.view}: {p.moment.caption()}, coloured by "
+                       f"{COLOURING_WORDS[p.colouring]}" for p in mine] + [""]
     if pics.notes:
         out += ["Notes on the pictures:", ""] + [f"- {n}" for n in pics.notes] + [""]
     return out

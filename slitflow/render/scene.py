@@ -4,11 +4,12 @@ barrier and the grains.
 The frame is the case's (x down the channel, y across, z normal to the bed, the bed at z = 0);
 the picture is drawn in that frame, so the slope shows in the gravity of the flow, not in the
 tilt of the picture. Grains (atom types 1..K) are spheres of their own radius, coloured by
-speed |v|; the fixed grains of a rough bed (the walls' type K + 1) are not drawn (the bed plane
-stands for them). The barrier is the case folder's ``meshes/barrier.stl``; an archive holds no
-mesh, so there the barrier is rebuilt from ``derived.barrier`` of case.json by the same builder
-``prepare`` uses (:func:`slitflow.prepare.barrier.barrier_mesh`), except a user's CAD barrier
-(``barrier.mesh``), which is not archived and is then left out with a note.
+speed |v| while they move, by height or size class in a deposit; the fixed grains of a rough
+bed (the walls' type K + 1) are not drawn (the bed plane stands for them). The barrier is the
+case folder's ``meshes/barrier.stl``; an archive holds no mesh, so there the barrier is rebuilt
+from ``derived.barrier`` of case.json by the same builder ``prepare`` uses
+(:func:`slitflow.prepare.barrier.barrier_mesh`), except a user's CAD barrier (``barrier.mesh``),
+which is not archived and is then left out with a note.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["CaseScene", "case_scene", "grain_points", "grains_cloud"]
+__all__ = ["CaseScene", "case_scene", "grain_classes", "grain_points", "grains_cloud"]
 
 @dataclass
 class CaseScene:
@@ -60,11 +61,9 @@ def _barrier_from_derived(b: dict):
 
 
 def _read_stl(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    import meshio
+    from slitflow.stl import read_triangles
 
-    m = meshio.read(path)
-    tris = np.concatenate([c.data for c in m.cells if c.type == "triangle"])
-    return np.asarray(m.points, float), np.asarray(tris, np.int64)
+    return read_triangles(path)
 
 
 def case_scene(cj: dict, stl: Path | None = None) -> CaseScene:
@@ -110,14 +109,35 @@ def grain_points(columns: dict, n_types: int, x_min: float = -math.inf,
     return pos, r, speed
 
 
-def grains_cloud(pos: np.ndarray, radius: np.ndarray, speed: np.ndarray):
-    """The grains as points with the arrays ``radius`` and ``speed``; the painter draws each
-    as a sphere of its radius (:class:`slitflow.render.picture.Painter`)."""
+def grain_classes(columns: dict, n_types: int, x_min: float = -math.inf,
+                  x_max: float = math.inf) -> np.ndarray:
+    """The size class (atom type 1..``n_types``) of the grains :func:`grain_points` keeps, in
+    its order (all 1 without a type column)."""
+    x = np.asarray(columns["x"], float)
+    rad = np.asarray(columns["radius"], float)
+    keep = (x - rad < x_max) & (x + rad > x_min)
+    if "type" not in columns:
+        return np.ones(int(keep.sum()), float)
+    types = np.asarray(columns["type"])
+    keep &= types <= n_types
+    return types[keep].astype(float)
+
+
+def grains_cloud(pos: np.ndarray, radius: np.ndarray, speed: np.ndarray,
+                 classes: np.ndarray | None = None):
+    """The grains as points with the arrays ``radius``, ``speed``, ``height`` (z of the
+    centre) and ``class`` (size class, 1 without ``classes``); the painter draws each as a
+    sphere of its radius, coloured by one of the last three
+    (:class:`slitflow.render.picture.Painter`)."""
     import pyvista as pv
 
-    cloud = pv.PolyData(np.ascontiguousarray(pos, float).reshape(-1, 3))
+    pos = np.ascontiguousarray(pos, float).reshape(-1, 3)
+    cloud = pv.PolyData(pos)
     cloud.point_data["radius"] = np.asarray(radius, float)
     cloud.point_data["speed"] = np.asarray(speed, float)
+    cloud.point_data["height"] = pos[:, 2].copy()
+    cloud.point_data["class"] = (np.ones(len(pos)) if classes is None
+                                 else np.asarray(classes, float))
     return cloud
 
 

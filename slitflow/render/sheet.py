@@ -1,10 +1,11 @@
 """The contact sheet of a study: the final deposits side by side, one row per slope and one
-column per S/r (the closed barrier last), each tile the oblique picture of a case's last frame.
+column per outlet and swept-field value (the closed barrier last), each tile the oblique
+picture of a case's last frame.
 
-The tiles are the case pictures scaled down (the same camera and speed scale for all, so the
-sheet compares like with like). A cell with several cases (replicates, swept fields) shows the
-first of them in the study's order; the caption says so. The sheet is a palette PNG at most
-:data:`MAX_WIDTH` pixels wide.
+The tiles are the case pictures scaled down (the same camera and colour scale for all, so the
+sheet compares like with like), cut before their colour bar, which the sheet shows once. A
+cell with several cases (replicates) shows the first of them in the study's order; the caption
+says so. The sheet is a palette PNG at most :data:`MAX_WIDTH` pixels wide.
 """
 
 from __future__ import annotations
@@ -29,70 +30,131 @@ ROW_LABEL = 70  # pixels of the row label column
 class Tile:
     case_id: str
     slope: float
-    slit_over_r: float  # NaN for the closed barrier
-    closed: bool
-    image: Path
+    column: tuple  # sort key of the column: the closed barrier last
+    label: str  # the column's header: the outlet and the swept-field values
+    image: object  # the picture: a PNG path, or an (h, w, 3) array (a tile without its bar)
 
 
-def _column_key(t: Tile) -> tuple[int, float]:
-    return (1, 0.0) if t.closed else (0, t.slit_over_r)
+BAR_WIDTH = 110  # pixels of the sheet's colour bar column
 
 
-def _column_label(key: tuple[int, float]) -> str:
-    return "closed" if key[0] else f"S/r = {key[1]:g}"
+def _open(image):
+    from PIL import Image
+
+    if isinstance(image, np.ndarray):
+        return Image.fromarray(np.ascontiguousarray(image[..., :3], np.uint8), "RGB")
+    return Image.open(image).convert("RGB")
 
 
-def contact_sheet(tiles: Sequence[Tile], path: Path, title: str) -> tuple[Path, int] | None:
-    """Write the sheet of ``tiles`` to ``path``; (path, number of cells that held more than one
-    case), or None without a tile."""
+def colour_bar(colouring: str, span: tuple[float, float], height: int):
+    """The colour bar of a sheet as a picture: the colour map of ``colouring``
+    (:data:`slitflow.render.picture.COLOURINGS`) over ``span``, its title and labels, as the
+    pictures draw it (classes: one patch per class)."""
+    import matplotlib
+    from PIL import Image, ImageDraw, ImageFont
+
+    from slitflow.render.picture import COLOURINGS
+
+    _, title, cmap = COLOURINGS[colouring]
+    lo, hi = span
+    im = Image.new("RGB", (BAR_WIDTH, height), "white")
+    draw = ImageDraw.Draw(im)
+    font = ImageFont.load_default(size=12)
+    top, bottom, x0, x1 = 40, height - 12, 10, 34
+    draw.text((4, 6), title.replace(" (", "\n("), fill="black", font=font)
+    if colouring == "class":
+        n = max(1, int(round(hi - lo)))
+        colours = matplotlib.colormaps[cmap].resampled(n)
+        step = (bottom - top) / n
+        for k in range(n):
+            y1 = bottom - k * step
+            rgb = tuple(int(255 * c) for c in colours(k)[:3])
+            draw.rectangle((x0, y1 - step, x1, y1), fill=rgb)
+            draw.text((x1 + 6, y1 - step / 2 - 7), str(k + 1), fill="black", font=font)
+        return im
+    colours = matplotlib.colormaps[cmap]
+    for y in range(top, bottom + 1):
+        rgb = tuple(int(255 * c) for c in colours((bottom - y) / max(1, bottom - top))[:3])
+        draw.line((x0, y, x1, y), fill=rgb)
+    for k in range(5):
+        y = bottom - k * (bottom - top) / 4
+        draw.text((x1 + 6, y - 7), f"{lo + k * (hi - lo) / 4:.3g}", fill="black", font=font)
+    return im
+
+
+def contact_sheet(tiles: Sequence[Tile], path: Path, title: str,
+                  bar: tuple[str, tuple[float, float]] | None = None
+                  ) -> tuple[Path, int] | None:
+    """Write the sheet of ``tiles`` to ``path``, with one colour ``bar`` (colouring, range) at
+    its right for all of them; (path, number of cells that held more than one case), or None
+    without a tile."""
     from PIL import Image, ImageDraw, ImageFont
 
     if not tiles:
         return None
     rows = sorted({t.slope for t in tiles})
-    cols = sorted({_column_key(t) for t in tiles})
+    cols = sorted({(t.column, t.label) for t in tiles})
     cells: dict[tuple, Tile] = {}
     crowded = 0
     for t in tiles:
-        key = (t.slope, _column_key(t))
+        key = (t.slope, t.column)
         if key in cells:
             crowded += 1
             continue
         cells[key] = t
-    first = Image.open(tiles[0].image)
+    first = _open(tiles[0].image)
     aspect = first.height / first.width
-    tw = min(320, (MAX_WIDTH - ROW_LABEL) // len(cols))
+    bar_w = BAR_WIDTH if bar is not None else 0
+    tw = min(320, (MAX_WIDTH - ROW_LABEL - bar_w) // len(cols))
     th = int(round(tw * aspect))
-    w, h = ROW_LABEL + tw * len(cols), 2 * HEADER + th * len(rows)
+    w, h = ROW_LABEL + tw * len(cols) + bar_w, 2 * HEADER + th * len(rows)
     sheet = Image.new("RGB", (w, h), "white")
     draw = ImageDraw.Draw(sheet)
     font = ImageFont.load_default(size=14)  # Pillow's own font: no θ glyph, so "slope"
+    small = ImageFont.load_default(size=11)
     draw.text((6, 5), title, fill="black", font=font)
-    for j, c in enumerate(cols):
-        draw.text((ROW_LABEL + j * tw + 6, HEADER + 5), _column_label(c), fill="black",
-                  font=font)
+    for j, (_, label) in enumerate(cols):
+        draw.text((ROW_LABEL + j * tw + 6, HEADER + 5), label, fill="black",
+                  font=font if len(label) * 8 < tw else small)
     for i, s in enumerate(rows):
         draw.text((6, 2 * HEADER + i * th + th // 2 - 8), f"slope {s:g}°", fill="black",
                   font=font)
-        for j, c in enumerate(cols):
+        for j, (c, _) in enumerate(cols):
             t = cells.get((s, c))
             if t is None:
                 continue
-            im = Image.open(t.image).convert("RGB").resize((tw, th), Image.Resampling.BOX)
+            im = _open(t.image).resize((tw, th), Image.Resampling.BOX)
             sheet.paste(im, (ROW_LABEL + j * tw, 2 * HEADER + i * th))
+    if bar is not None:
+        sheet.paste(colour_bar(bar[0], bar[1], min(h - 2 * HEADER, 360)),
+                    (w - bar_w, 2 * HEADER))
     write_png(path, np.asarray(sheet))
     return path, crowded
 
 
-def tiles_of(pictures, rows: dict[str, dict]) -> list[Tile]:
-    """The sheet's tiles: the oblique end picture of each case, with its slope and S/r from
-    ``rows`` (case id -> metrics row)."""
+def tiles_of(pictures, rows: dict[str, dict], images: dict | None = None) -> list[Tile]:
+    """The sheet's tiles: the oblique end picture of each case (or its picture without the
+    colour bar from ``images``, case id -> array), in a column per outlet (in the study's
+    measure, :mod:`slitflow.report.language`) and value of every swept field, the closed
+    barrier last, one row per slope (``rows``: case id -> metrics row)."""
+    import pandas as pd
+
+    from slitflow.report.language import outlet_of, value_text
+
+    if not rows:
+        return []
+    outlet = outlet_of(pd.DataFrame(list(rows.values())))
     out = []
     for p in pictures:
         r = rows.get(p.case_id)
         if r is None or p.view != "oblique" or p.moment.name != "end":
             continue
         closed = bool(r.get("closed"))
-        sr = float(r.get("slit_over_r") or math.nan) if not closed else math.nan
-        out.append(Tile(p.case_id, float(r["slope"]), sr, closed, p.path))
+        axes = [c for c in r.keys() if "." in str(c)]
+        value = math.nan if closed else float(r.get(outlet.key) or math.nan)
+        words = ["closed" if closed else outlet.text(value)]
+        words += [value_text(c, r[c]).split(".", 1)[-1] for c in axes]
+        key = (int(closed), 0.0 if closed else value, *[str(r[c]) for c in axes])
+        image = (images or {}).get(p.case_id, p.path)
+        out.append(Tile(p.case_id, float(r["slope"]), key, ", ".join(words), image))
     return out

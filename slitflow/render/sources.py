@@ -35,6 +35,14 @@ class FrameSource:
     def time(self, step: int) -> float:
         return step * self.scene.timestep
 
+    @property
+    def end_time(self) -> float:
+        """The time the run ended [s] (the last series row), NaN when unknown."""
+        import math
+
+        s = self.series
+        return float(s["time"].iloc[-1]) if s is not None and len(s) else math.nan
+
 
 def _dump_steps(case_dir: Path) -> dict[int, Path]:
     from slitflow.folders import CaseFolder

@@ -33,12 +33,16 @@ from slitflow.metrics.study import (
     replicate_summary,
 )
 from slitflow.report.design import DesignTables, design_table
+from slitflow.report.language import SLITS, Outlet, barrier_words, outlet_of
 from slitflow.report.tables import BOOL, GIVEN, format_value, markdown_table
 
 #: Columns shown in report.md (all of them are in metrics.csv), in the units and precision of
 #: the paper (:mod:`slitflow.report.tables`).
-TABLE = ["case", "slope", "slit_over_r", "t0", "arch_height_over_Hbar", "pct_not_retained",
-         "F_max_N", "F_max_N_ma", "M_max_over", "F_over_F0", "F_over_Fst", "t_lag", "froude",
+#: The outlet columns follow the study (:mod:`slitflow.report.language`): S/r, S/D50 and
+#: S/D_max, or the openings. One peak force, F_max^N (the peak of the sampled series, which
+#: F/F0 and the figures use too; docs/metrics.md).
+TABLE = ["case", "slope", "t0", "arch_height_over_Hbar", "pct_not_retained",
+         "F_max_N", "M_max_over", "F_over_F0", "F_over_Fst", "t_lag", "froude",
          "jammed", "t_clog"]
 
 
@@ -85,21 +89,28 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
            "(paper Section 3). Tables in the paper's units (kN, kN m, s), "
            "`metrics.csv` in SI.", "", "## Metrics", ""]
     axes = [(c, c) for c in axis_columns(df)]
-    out += _md_table(done, TABLE[:3] + axes + TABLE[3:])
-    out += ["", "Full table: `metrics.csv` (one row per case); replicate statistics and "
-            "clogging probability: `replicates.csv`; arrays: `metrics.h5`.", ""]
+    outlet = outlet_of(df)
+    out += _md_table(done, TABLE[:2] + list(outlet.columns) + axes + TABLE[2:])
+    out += ["", "F_max^N is the peak of the barrier's normal force as sampled every series "
+            "interval (F/F0 is its ratio to the closed barrier's); the step-averaged and "
+            "moving-average peaks are `F_max_N_avg` and `F_max_N_ma` of `metrics.csv` "
+            "(docs/metrics.md). Full table: `metrics.csv` (one row per case); replicate "
+            "statistics and clogging probability: `replicates.csv`; arrays: `metrics.h5`.", ""]
     per_opening = [dict(o, case=cid) for cid, r in rep.results.items()
                    if r.row.get("state") == "done" for o in r.openings]
     if per_opening:
+        out += barrier_section(rep, per_opening)
         out += ["## Per opening", "",
                 "Passed grains are given to the opening whose rectangle holds their (y, z) at "
                 "the gauge, else to the nearest (docs/metrics.md); the masses add up to the "
-                "passed mass. Arch height over the opening's height, at the last frame. "
-                "Columns `passed_mass_o<k>`, `pct_passed_o<k>`, `arch_height_o<k>` of "
-                "`metrics.csv`.", ""]
+                "passed mass. Arch height over the opening's own height H_o<k>, at the last "
+                "frame; jammed and t_clog by the case's clogging rule applied to the mass "
+                "passed through the opening. Columns `passed_mass_o<k>`, `pct_passed_o<k>`, "
+                "`arch_height_over_Ho<k>`, `jammed_o<k>`, `t_clog_o<k>` of `metrics.csv`; "
+                "one figure per opening under Figures.", ""]
         out += _md_table(pd.DataFrame(per_opening), [
-            "case", "opening", "y_low", "y_high", "z_low", "z_high", "passed_mass",
-            "pct_passed", "arch_height_over_H"])
+            "case", "opening", "y_low", "y_high", "z_low", "z_high", "width", "passed_mass",
+            "pct_passed", ("arch_height_over_H", "H_arch/H_o"), "jammed", "t_clog"])
         out.append("")
     per_class = rep.classes
     if per_class is not None and not per_class.empty:
@@ -117,13 +128,13 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
         s = rep.summary[~rep.summary["closed"].astype(bool)]
         if not s.empty:
             out += ["## Replicates and clogging probability", ""]
-            out += _md_table(s, ["slope", "slit_over_r", *axes, "n", "n_jammed",
+            out += _md_table(s, ["slope", *outlet.columns, *axes, "n", "n_jammed",
                                  "clog_probability",
                                  ("clog_ci_low", f"{cfg.confidence:.0%} CI low"),
                                  "clog_ci_high", "F_max_N_mean", "F_max_N_std",
                                  "pct_not_retained_mean", "pct_not_retained_std"])
             out.append("")
-    out += sweep_section(study, rep.summary, axes)
+    out += sweep_section(study, rep.summary, axes, outlet)
     if rep.comparison is not None:
         out += ["## Against the baseline", "",
                 "Each case beside the baseline's case of the same slope, packing seed and open "
@@ -165,7 +176,19 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
     return "\n".join(out)
 
 
-def sweep_section(study: dict, summary: pd.DataFrame, axes: list[tuple[str, str]]) -> list[str]:
+def barrier_section(rep: ReportResult, per_opening: list[dict]) -> list[str]:
+    """The barrier by its openings (count, sizes, summed width, open area ratio) and what its
+    closed reference is."""
+    first = next(r for r in rep.results.values() if r.openings)
+    rows = [o for o in per_opening if o["case"] == first.row["case"]]
+    text = barrier_words(rows, float(first.row["open_area_ratio"]))
+    return ["## Barrier", "", f"A barrier given by its openings: {text}. Its closed reference "
+            "(F0) is the same barrier with its openings shut, at the same place and of the same "
+            "thickness (a CAD mesh: the same mesh with a lid over each opening).", ""]
+
+
+def sweep_section(study: dict, summary: pd.DataFrame, axes: list[tuple[str, str]],
+                  outlet: Outlet = SLITS) -> list[str]:
     """The swept fields (study.json ``axes``) and the replicate means at every point of the
     sweep, open and closed barriers; nothing for a study without ``[sweep.fields]``."""
     listed = [a for a in study.get("axes", []) if isinstance(a, dict)]
@@ -177,11 +200,12 @@ def sweep_section(study: dict, summary: pd.DataFrame, axes: list[tuple[str, str]
         out.append(f"- `{a.get('field')}` (case ids and `run --filter`: `{a.get('name')}`): "
                    f"{values}")
     out += ["", "Each point of the sweep is a replicate group of its own: the means below pool "
-            "only the packing seeds of one slope, S/r and swept-field point, and F0 comes from "
+            f"only the packing seeds of one slope, {outlet.short} and swept-field point, and F0 "
+            "comes from "
             "the closed barrier of the same point. One figure per field under Figures "
             "(`figures/fig_sweep_<field>.png`).", ""]
     if not summary.empty:
-        out += _md_table(summary, ["slope", "slit_over_r", "closed", *axes, "n",
+        out += _md_table(summary, ["slope", *outlet.columns, "closed", *axes, "n",
                                    "pct_not_retained_mean", "pct_not_retained_std",
                                    "F_max_N_mean", "F_over_F0_mean",
                                    "arch_height_over_Hbar_mean"])
@@ -331,7 +355,8 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
             from slitflow.report.sweep_figures import sweep_figures
             figs = all_figures(df, results, summary, dest / "figures", comparison)
             figs.update(design_figures(everything, design, cfg.confidence, dest / "figures"))
-            sweeps = sweep_figures(summary, dest / "figures")  # shown before the per-case ones
+            sweeps = sweep_figures(summary, dest / "figures",  # before the per-case ones
+                                   outlet_of(df))
             per_case = {k: v for k, v in figs.items() if k.startswith("Case ")}
             rep.figures = {k: v for k, v in figs.items() if k not in per_case} | sweeps | per_case
     except BaseException:

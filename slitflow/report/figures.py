@@ -1,7 +1,10 @@
 """The paper's figures (Figs. 2-7) and per-case time series, as PNG and SVG (matplotlib Agg).
 
 Each study figure plots one metric of ``metrics.csv`` the way the paper does, one marker per
-case, one colour per slope (or S/r), so a reader can put ours next to the paper's.
+case, one line per slope (or outlet) and value of every swept field, against the study's own
+outlet measure (:mod:`slitflow.report.language`: S/r, S/D50, or the open area ratio of a
+barrier given by its openings), forces in kN and moments in kN m as in the tables, so a reader
+can put ours next to the paper's.
 """
 
 from __future__ import annotations
@@ -18,6 +21,16 @@ import pandas as pd  # noqa: E402
 
 from slitflow.atomic import atomic_write  # noqa: E402
 from slitflow.metrics.case import CaseResult  # noqa: E402
+from slitflow.metrics.study import axis_columns  # noqa: E402
+from slitflow.report.language import (  # noqa: E402
+    OPENINGS,
+    SLITS,
+    Outlet,
+    outlet_of,
+    outlet_series,
+    series,
+    value_text,
+)
 
 FORMATS = ("png", "svg")
 # The same figure gives the same bytes (no date, fixed element ids), so a report regenerated
@@ -44,153 +57,195 @@ def _done(df: pd.DataFrame) -> pd.DataFrame:
     return df[df["state"] == "done"]
 
 
-def _by_slope(df):
-    for slope, g in df.groupby("slope", sort=True):
-        yield slope, g.sort_values("slit_over_r")
+KN = 1e-3  # N -> kN (and N m -> kN m): the figures in the tables' units
 
 
-def fig_arch(df: pd.DataFrame, results: dict[str, CaseResult], out: Path) -> list[Path]:
-    """Figs. 2-3: centre of each halted interval (over H_bar) vs its t_stop - t0, per slope."""
+def _legend(ax) -> None:
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7)
+
+
+def draw_arch(df: pd.DataFrame, results: dict[str, CaseResult]):
+    """Figs. 2-3: centre of each halted interval (over H_bar) vs its t_stop - t0, one panel
+    per slope, one marker series per outlet and swept-field value."""
+    outlet = outlet_of(df)
     d = _done(df)
     d = d[~d["closed"].astype(bool)]
     slopes = sorted(d["slope"].unique()) or [math.nan]
     fig, axes = plt.subplots(1, len(slopes), figsize=(4.2 * len(slopes), 3.6), squeeze=False,
                              sharey=True)
+    names = axis_columns(d)
     for ax, slope in zip(axes[0], slopes, strict=True):
-        g = d[d["slope"] == slope].sort_values("slit_over_r")
-        # the dumps are coarse in time, so several S/r share a point: draw the narrower outlets
-        # as larger markers underneath the wider ones
+        g = d[d["slope"] == slope].sort_values([outlet.key, *names])
+        # the dumps are coarse in time, so several cases share a point: draw the first ones
+        # as larger markers underneath the later ones
         for k, (_, r) in enumerate(g.iterrows()):
             a = results[r["case"]].arch
             if a is None:
                 continue
             ok = a.halted_end
+            label = ", ".join([outlet.text(r[outlet.key])]
+                              + [value_text(c, r[c]) for c in names])
             ax.plot(a.t_stop_minus_t0[ok], a.centre_over_H[ok], "o",
-                    markersize=max(3.0, 11.0 - 1.0 * k), alpha=0.85,
-                    label=f"S/r = {r['slit_over_r']:.3g}")
+                    markersize=max(3.0, 11.0 - 1.0 * k), alpha=0.85, label=label)
         ax.set_title(f"θ = {slope:g}°")
         ax.set_xlabel(r"$t_{stop} - t_0$ [s]")
         ax.set_ylim(0, 1)
         ax.grid(alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8)
+        _legend(ax)
     axes[0][0].set_ylabel(r"$H_{arch} / H_{bar}$ [-]")
-    return _save(fig, out, "fig2_arch_height_vs_tstop")
+    return fig
 
 
-def _vs_sr(ax, d, col, ylabel):
-    for slope, g in _by_slope(d):
-        ax.plot(g["slit_over_r"], g[col], "o-", label=f"θ = {slope:g}°")
-    ax.set_xlabel("S/r [-]")
+def fig_arch(df: pd.DataFrame, results: dict[str, CaseResult], out: Path) -> list[Path]:
+    return _save(draw_arch(df, results), out, "fig2_arch_height_vs_tstop")
+
+
+def _vs_outlet(ax, d, col, ylabel, outlet, scale: float = 1.0):
+    """One line per slope and swept-field value of ``col`` (times ``scale``) vs the outlet."""
+    for label, g in series(d, outlet.key):
+        ax.plot(g[outlet.key], g[col].astype(float) * scale, "o-", label=label)
+    ax.set_xlabel(outlet.label)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8)
+    _legend(ax)
+
+
+def draw_pct_nr(df: pd.DataFrame):
+    """Fig. 4: non-retained mass fraction at the complete stop vs the outlet, one line per
+    slope and swept-field value."""
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    _vs_outlet(ax, _done(df), "pct_not_retained", r"$\%_{nr}$ (passed / released mass) [%]",
+               outlet_of(df))
+    return fig
 
 
 def fig_pct_nr(df: pd.DataFrame, out: Path) -> list[Path]:
-    """Fig. 4: non-retained mass fraction at the complete stop vs S/r, per slope."""
-    d = _done(df)
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    _vs_sr(ax, d, "pct_not_retained", r"$\%_{nr}$ (passed / released mass) [%]")
-    return _save(fig, out, "fig4_pct_not_retained_vs_Sr")
+    return _save(draw_pct_nr(df), out, "fig4_pct_not_retained_vs_Sr")
 
 
-def fig_force_moment(df: pd.DataFrame, out: Path) -> list[Path]:
-    """Fig. 5: F_max^N (o: sampled every series interval; x: averaged over every step of each
-    interval, when the series has it) and the peak overturning moment vs S/r, per slope.
+def draw_force_moment(df: pd.DataFrame):
+    """Fig. 5: F_max^N [kN] (the peak of the sampled series, as the tables) and the peak
+    overturning moment [kN m] vs the outlet, one line per slope and swept-field value.
 
     (B) is the moment of the barrier load about its base line (``M_max_over``), not the moment
     about the flow axis (``M_max_x``), which a symmetric barrier keeps near zero: the paper's
     "x torque" grows with the slope as F_max does, which only the overturning moment can
     (``docs/reproduction.md``).
     """
-    d = _done(df)
+    d, outlet = _done(df), outlet_of(df)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.5, 3.6))
-    _vs_sr(a1, d, "F_max_N", r"$F^N_{max}$ [N]")
-    if "F_max_N_avg" in d and d["F_max_N_avg"].notna().any():
-        for _slope, g in _by_slope(d):
-            a1.plot(g["slit_over_r"], g["F_max_N_avg"], "x--", color="gray", alpha=0.7)
-        a1.set_title("(A) peak normal force (x: interval-averaged)")
-    else:
-        a1.set_title("(A) peak normal force")
-    _vs_sr(a2, d, "M_max_over", r"$M_{max}$ about the base line [N m]")
+    _vs_outlet(a1, d, "F_max_N", r"$F^N_{max}$ [kN]", outlet, KN)
+    a1.set_title("(A) peak normal force")
+    _vs_outlet(a2, d, "M_max_over", r"$M_{max}$ about the base line [kN m]", outlet, KN)
     a2.set_title("(B) peak overturning moment")
     fig.subplots_adjust(wspace=0.3)
-    return _save(fig, out, "fig5_force_moment_vs_Sr")
+    return fig
 
 
-def fig_ratios(df: pd.DataFrame, out: Path) -> list[Path]:
-    """Fig. 6: F_max^N / F_0^N and F_max^N / F_st^N vs slope, one series per S/r."""
+def fig_force_moment(df: pd.DataFrame, out: Path) -> list[Path]:
+    return _save(draw_force_moment(df), out, "fig5_force_moment_vs_Sr")
+
+
+def draw_ratios(df: pd.DataFrame):
+    """Fig. 6: F_max^N / F_0^N and F_max^N / F_st^N vs slope, one line per outlet and
+    swept-field value."""
+    outlet = outlet_of(df)
     d = _done(df)
     d = d[~d["closed"].astype(bool)]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.5, 3.6))
-    for sr, g in d.groupby("slit_over_r", sort=True):
-        g = g.sort_values("slope")
-        a1.plot(g["slope"], g["F_over_F0"], "o-", label=f"S/r = {sr:.3g}")
-        a2.plot(g["slope"], g["F_over_Fst"], "o-", label=f"S/r = {sr:.3g}")
+    for label, g in outlet_series(d, outlet):
+        a1.plot(g["slope"], g["F_over_F0"], "o-", label=label)
+        a2.plot(g["slope"], g["F_over_Fst"], "o-", label=label)
     for ax, lab, t in ((a1, r"$F^N_{max} / F^N_0$ [-]", "(A) open vs closed barrier"),
                        (a2, r"$F^N_{max} / F^N_{st}$ [-]", "(B) peak vs static force")):
         ax.set_xlabel("slope θ [°]")
         ax.set_ylabel(lab)
         ax.set_title(t)
         ax.grid(alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8)
-    return _save(fig, out, "fig6_force_ratios_vs_slope")
+        _legend(ax)
+    return fig
+
+
+def fig_ratios(df: pd.DataFrame, out: Path) -> list[Path]:
+    return _save(draw_ratios(df), out, "fig6_force_ratios_vs_slope")
+
+
+def draw_fmax_tlag(df: pd.DataFrame):
+    """Fig. 7: F_max^N [kN] vs t_lag (first arrival to peak), one marker series per slope and
+    swept-field value."""
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    for label, g in series(_done(df), "t_lag"):
+        ax.plot(g["t_lag"], g["F_max_N"].astype(float) * KN, "o", label=label)
+    ax.set_xlabel(r"$t_{lag}$ [s]")
+    ax.set_ylabel(r"$F^N_{max}$ [kN]")
+    ax.grid(alpha=0.3)
+    _legend(ax)
+    return fig
 
 
 def fig_fmax_tlag(df: pd.DataFrame, out: Path) -> list[Path]:
-    """Fig. 7: F_max^N vs t_lag (first arrival to peak), per slope."""
-    d = _done(df)
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    for slope, g in _by_slope(d):
-        ax.plot(g["t_lag"], g["F_max_N"], "o", label=f"θ = {slope:g}°")
-    ax.set_xlabel(r"$t_{lag}$ [s]")
-    ax.set_ylabel(r"$F^N_{max}$ [N]")
-    ax.grid(alpha=0.3)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8)
-    return _save(fig, out, "fig7_fmax_vs_tlag")
+    return _save(draw_fmax_tlag(df), out, "fig7_fmax_vs_tlag")
 
 
-def fig_clogging(summary: pd.DataFrame, out: Path) -> list[Path]:
-    """Clogging probability vs S/r with its Wilson interval, per slope (beyond the paper)."""
+def draw_clogging(summary: pd.DataFrame, outlet: Outlet = SLITS):
+    """Clogging probability vs the outlet with its Wilson interval, one line per slope and
+    swept-field value (beyond the paper)."""
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    if not summary.empty and "clog_probability" in summary:
+    if not summary.empty and "clog_probability" in summary and outlet.key in summary:
         s = summary[~summary["closed"].astype(bool)]
-        for slope, g in s.groupby("slope", sort=True):
-            g = g.sort_values("slit_over_r")
+        for label, g in series(s, outlet.key):
             p = g["clog_probability"].to_numpy(float)
             err = np.vstack([p - g["clog_ci_low"].to_numpy(float),
                              g["clog_ci_high"].to_numpy(float) - p])
-            ax.errorbar(g["slit_over_r"], p, yerr=err, fmt="o-", capsize=3,
-                        label=f"θ = {slope:g}° (n = {int(g['n'].max())})")
-    ax.set_xlabel("S/r [-]")
+            ax.errorbar(g[outlet.key], p, yerr=err, fmt="o-", capsize=3,
+                        label=f"{label} (n = {int(g['n'].max())})")
+    ax.set_xlabel(outlet.label)
     ax.set_ylabel("clogging probability [-]")
     ax.set_ylim(-0.05, 1.05)
     ax.grid(alpha=0.3)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8)
-    return _save(fig, out, "fig_clogging_probability")
+    _legend(ax)
+    return fig
 
 
-def fig_case(res: CaseResult, out: Path) -> list[Path]:
-    """Per case: barrier normal force (raw and moving average) and passed mass vs time, as PNG
-    only: a vector copy of a 20 000-sample series is three times the PNG's size, and a study
-    of 50 cases would carry 7 MB of them."""
+def fig_clogging(summary: pd.DataFrame, out: Path, outlet: Outlet = SLITS) -> list[Path]:
+    return _save(draw_clogging(summary, outlet), out, "fig_clogging_probability")
+
+
+def case_title(r: dict, outlet: Outlet) -> str:
+    """``theta35_open_friction0.4: θ = 35°, 2 openings, contact.friction = 0.4``."""
+    if bool(r.get("closed")):
+        what = "closed barrier"
+    elif outlet is OPENINGS:
+        n = int(r.get("slit_count") or 0)
+        what = f"{n} opening{'s' if n != 1 else ''}, open area {float(r['open_area_ratio']):.3g}"
+    else:
+        what = outlet.text(r[outlet.key])
+    axes = [value_text(c, r[c]) for c in r if "." in str(c)]
+    return f"{r['case']}: " + ", ".join([f"θ = {r['slope']:g}°", what, *axes])
+
+
+def fig_case(res: CaseResult, out: Path, outlet: Outlet = SLITS) -> list[Path]:
+    """Per case: barrier normal force [kN] (raw and moving average) and passed mass vs time
+    (and through each opening of a barrier given by its openings), as PNG only: a vector copy
+    of a 20 000-sample series is three times the PNG's size, and a study of 50 cases would
+    carry 7 MB of them."""
     s = res.series
     r = res.row
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.5, 5), sharex=True)
-    a1.plot(s["time"], s["fx"], lw=0.7, label=r"$F^N$ = fx")
-    a1.plot(s["time"], s["fx_ma"], lw=1.4, label="moving average")
+    a1.plot(s["time"], s["fx"] * KN, lw=0.7, label=r"$F^N$ = fx")
+    a1.plot(s["time"], s["fx_ma"] * KN, lw=1.4, label="moving average")
     if not math.isnan(r["t0"]):
         a1.axvline(r["t0"], color="k", ls=":", lw=0.8, label=r"$t_0$")
-    a1.set_ylabel("normal force on barrier [N]")
+    a1.set_ylabel("normal force on barrier [kN]")
     a1.legend(fontsize=8)
     a1.grid(alpha=0.3)
-    a1.set_title(f"{r['case']}: θ = {r['slope']:g}°, S/r = {r['slit_over_r']:.3g}")
-    a2.plot(s["time"], s["passed_mass"], color="C2")
+    a1.set_title(case_title(r, outlet), fontsize=9)
+    a2.plot(s["time"], s["passed_mass"], color="C2", label="passed")
+    for o in res.openings:
+        col = f"passed_mass_o{o['opening']}"
+        if col in s:
+            a2.plot(s["time"], s[col], lw=1.0, ls="--", label=f"opening {o['opening']}")
     a2.axhline(r["released_mass"], color="gray", ls="--", lw=0.8, label="released mass")
     a2.set_xlabel("time [s]")
     a2.set_ylabel("passed mass [kg]")
@@ -224,17 +279,23 @@ def fig_baseline(comparison: pd.DataFrame, out: Path) -> list[Path]:
 def all_figures(df, results, summary, out: Path,
                 comparison: pd.DataFrame | None = None) -> dict[str, list[Path]]:
     """Every figure; returns {title: [png, svg]} in the order the report shows them."""
+    from slitflow.report.opening_figures import opening_figures
+
+    outlet = outlet_of(df)
+    vs = "open area ratio" if outlet is OPENINGS else outlet.short
     figs = {
         "Arch height vs time of arching (paper Figs. 2-3)": fig_arch(df, results, out),
-        "Non-retained fraction vs S/r (paper Fig. 4)": fig_pct_nr(df, out),
-        "Peak normal force and x torque vs S/r (paper Fig. 5)": fig_force_moment(df, out),
+        f"Non-retained fraction vs {vs} (paper Fig. 4)": fig_pct_nr(df, out),
+        f"Peak normal force and overturning moment vs {vs} (paper Fig. 5)":
+            fig_force_moment(df, out),
         "Force ratios vs slope (paper Fig. 6)": fig_ratios(df, out),
         "Peak force vs time lag (paper Fig. 7)": fig_fmax_tlag(df, out),
-        "Clogging probability (Wilson interval)": fig_clogging(summary, out),
+        "Clogging probability (Wilson interval)": fig_clogging(summary, out, outlet),
     }
+    figs.update(opening_figures(df, results, out))
     if comparison is not None and not comparison.empty:
         figs["Against the baseline of the same open width"] = fig_baseline(comparison, out)
     for cid, res in results.items():
         if res.ok and res.series is not None:
-            figs[f"Case {cid}"] = fig_case(res, out / "cases")
+            figs[f"Case {cid}"] = fig_case(res, out / "cases", outlet)
     return figs

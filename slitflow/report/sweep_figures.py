@@ -1,7 +1,8 @@
 """One figure per swept field (``[sweep.fields]``): %nr and F_max^N / F_0^N against its values.
 
 A sensitivity question ("how much does the friction move %nr at 40 deg, S/r 5?") is answered by
-a line per slope and S/r (and per value of the other swept fields) through the replicate means
+a line per slope and outlet (S/r, S/D50 or the open area ratio: the study's measure) and per
+value of the other swept fields through the replicate means
 at each value of the axis, with the replicates' standard deviation as error bars. Word-valued
 axes (``particles.packing``) are plotted at evenly spaced positions labelled with the words.
 """
@@ -15,6 +16,7 @@ import pandas as pd
 
 from slitflow.metrics.study import axis_columns
 from slitflow.report.figures import _save, plt
+from slitflow.report.language import SLITS, Outlet, value_text
 
 PANELS = (("pct_not_retained", r"$\%_{nr}$ (passed / released mass) [%]"),
           ("F_over_F0", r"$F^N_{max} / F^N_0$ [-]"))
@@ -34,27 +36,29 @@ def _positions(values: pd.Series) -> tuple[np.ndarray, list | None]:
     return np.array([labels.index(str(v)) for v in values], float), labels
 
 
-def _label(key: tuple, names: list[str]) -> str:
+def _label(key: tuple, names: list[str], outlet: Outlet = SLITS) -> str:
     parts = []
     for name, v in zip(names, key, strict=True):
         if name == "slope":
             parts.append(f"θ = {v:g}°")
-        elif name == "slit_over_r":
-            parts.append(f"S/r = {v:.3g}")
+        elif name == outlet.key:
+            parts.append(outlet.text(v))
         else:
-            parts.append(f"{name.split('.', 1)[1]} = {v:g}" if isinstance(v, float)
-                         else f"{name.split('.', 1)[1]} = {v}")
+            parts.append(value_text(name, v))
     return ", ".join(parts)
 
 
-def fig_sweep_axis(summary: pd.DataFrame, field: str, out: Path) -> list[Path]:
+def fig_sweep_axis(summary: pd.DataFrame, field: str, out: Path,
+                   outlet: Outlet = SLITS) -> list[Path]:
     """%nr and F/F0 (replicate mean, std as error bars) vs the values of ``field``, one line
-    per slope, S/r and value of every other swept field; open barriers only."""
+    per slope, outlet (the study's measure) and value of every other swept field; open
+    barriers only."""
     s = summary[~summary["closed"].astype(bool)] if not summary.empty else summary
     fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.6))
     ticks = None
     if not s.empty and field in s:
-        others = ["slope", "slit_over_r"] + [c for c in axis_columns(s) if c != field]
+        key_col = outlet.key if outlet.key in s else "slit_over_r"
+        others = ["slope", key_col] + [c for c in axis_columns(s) if c != field]
         for key, g in s.groupby(others, sort=True, dropna=False):
             key = key if isinstance(key, tuple) else (key,)
             g = g.sort_values(field)
@@ -66,7 +70,7 @@ def fig_sweep_axis(summary: pd.DataFrame, field: str, out: Path) -> list[Path]:
                 if np.isnan(y).all():
                     continue
                 ax.errorbar(x, y, yerr=np.where(np.isnan(err), 0.0, err), fmt="o-", capsize=3,
-                            label=_label(key, others))
+                            label=_label(key, others, outlet))
     for ax, (_, ylabel) in zip(axes, PANELS, strict=True):
         ax.set_xlabel(field)
         ax.set_ylabel(ylabel)
@@ -81,9 +85,10 @@ def fig_sweep_axis(summary: pd.DataFrame, field: str, out: Path) -> list[Path]:
     return _save(fig, out, figure_name(field))
 
 
-def sweep_figures(summary: pd.DataFrame, out: Path) -> dict[str, list[Path]]:
+def sweep_figures(summary: pd.DataFrame, out: Path,
+                  outlet: Outlet = SLITS) -> dict[str, list[Path]]:
     """{title: [png, svg]} of every swept field of ``summary`` (none for a classic study)."""
     if summary.empty:
         return {}
-    return {f"Sweep over {field}": fig_sweep_axis(summary, field, out)
+    return {f"Sweep over {field}": fig_sweep_axis(summary, field, out, outlet)
             for field in axis_columns(summary)}

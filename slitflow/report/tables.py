@@ -48,6 +48,7 @@ RATIO = Quantity("", 1.0, 2)            # F/F0, H_arch/H_bar, Fr, alpha, kappa, 
 PROBABILITY = Quantity("", 1.0, 2)
 STATISTIC = Quantity("", 1.0, 1)        # deviance, AIC
 LENGTH = Quantity("m", 1.0, 3)
+AREA = Quantity("m²", 1.0, 3)
 MASS = Quantity("kg", 1.0, 2)
 ANGLE = Quantity("°", 1.0, None)
 GIVEN = Quantity("", 1.0, None)
@@ -80,6 +81,10 @@ COLUMNS = _columns(
     Column("opening", "opening", COUNT), Column("model", "model", TEXT),
     Column("status", "status", TEXT),
     Column("slope", "θ", ANGLE), Column("slit_over_r", "S/r", GIVEN),
+    Column("S_over_D50", "S/D50", RATIO), Column("S_over_Dmax", "S/D_max", RATIO),
+    Column("open_width", "open width", LENGTH), Column("open_area_ratio", "open area ratio",
+                                                       RATIO),
+    Column("width", "width", LENGTH), Column("area", "area", AREA),
     Column("open_over_r", "open/r", GIVEN), Column("slit_count", "slits", COUNT),
     Column("slit_spacing", "spacing", LENGTH), Column("closed", "closed", BOOL),
     Column("t0", "t0", TIME), Column("t_lag", "t_lag", TIME), Column("t_clog", "t_clog", TIME),

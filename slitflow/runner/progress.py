@@ -32,11 +32,19 @@ def silence_stream(stream) -> None:
         pass
 
 
+#: One line at a time on the shared streams: ``print`` writes the text and the newline as two
+#: writes, so two worker threads printing at once would join their lines.
+_SAY = threading.Lock()
+
+
 def say(line: str, stream=None) -> bool:
-    """Print ``line``; False (and the stream silenced) if its reader has gone."""
+    """Print ``line`` whole (one write, under a lock shared by every thread); False (and the
+    stream silenced) if its reader has gone."""
     stream = stream or sys.stdout
     try:
-        print(line, file=stream, flush=True)
+        with _SAY:
+            stream.write(line + "\n")
+            stream.flush()
         return True
     except BrokenPipeError:
         silence_stream(stream)

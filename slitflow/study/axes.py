@@ -31,7 +31,8 @@ _UNSAFE = re.compile(r"[^A-Za-z0-9.\-]+")
 #: Names the case entries of study.json, ``run --filter`` and metrics.csv already use.
 RESERVED = frozenset({
     "id", "dir", "input_hash", "axes", "case", "slope", "theta", "sr", "s_r", "s", "rep",
-    "slit_width", "slit_over_r", "slit_count", "slit_spacing", "open_width", "closed",
+    "slit_width", "slit_over_r", "slit_count", "slit_spacing", "open_width", "open_area_ratio",
+    "closed",
     "replicate", "seed", "model", "rolling", "state", "reason", "flags", "n", "released_mass",
     "passed_mass", "retained_mass",
 })

@@ -35,7 +35,7 @@ def slit_widths(study: dict) -> list[float]:
     openings has one outlet layout, whose S is the narrowest opening's width (in y)."""
     openings = study["barrier"].get("openings")
     if openings:
-        return [min(o["y"][1] - o["y"][0] for o in openings)]
+        return [round(min(o["y"][1] - o["y"][0] for o in openings), 12)]
     sw = study["sweep"]
     if sw["slit_width"] is not None:
         return list(sw["slit_width"])

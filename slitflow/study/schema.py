@@ -116,7 +116,10 @@ FIELDS: tuple[Field, ...] = (
       "A barrier mesh from CAD: an STL file (ASCII or binary, metres, the channel frame), "
       "relative to the study file's folder; its openings must be declared in "
       "barrier.openings. prepare checks that it loads, lies inside the domain downstream of "
-      "the block and upstream of the gauge plane, and that no triangle crosses an opening.",
+      "the block and upstream of the gauge plane, that its upstream face and thickness are "
+      "geometry.barrier_x and geometry.barrier_thickness (within 1 % of D), and that no "
+      "triangle crosses an opening. The closed reference is the same mesh with its openings "
+      "shut (a lid over each in the plane of its upstream face).",
       optional=True),
     # ---- particles -------------------------------------------------------------------------
     F("particles.count", "int", 7640, "-", "Number of monodisperse spheres released.",
