@@ -179,9 +179,9 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
 def barrier_section(rep: ReportResult, per_opening: list[dict]) -> list[str]:
     """The barrier by its openings (count, sizes, summed width, open area ratio) and what its
     closed reference is."""
-    first = next(r for r in rep.results.values() if r.openings)
-    rows = [o for o in per_opening if o["case"] == first.row["case"]]
-    text = barrier_words(rows, float(first.row["open_area_ratio"]))
+    cid, first = next((c, r) for c, r in rep.results.items() if r.openings)
+    rows = [o for o in per_opening if o["case"] == cid]
+    text = barrier_words(rows, float(first.row.get("open_area_ratio", np.nan)))
     return ["## Barrier", "", f"A barrier given by its openings: {text}. Its closed reference "
             "(F0) is the same barrier with its openings shut, at the same place and of the same "
             "thickness (a CAD mesh: the same mesh with a lid over each opening).", ""]

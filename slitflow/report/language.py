@@ -114,6 +114,7 @@ def barrier_words(openings: list[dict], open_area_ratio: float) -> str:
     sizes = ", ".join(f"{o['y_high'] - o['y_low']:.3g} m x {o['z_high'] - o['z_low']:.3g} m"
                       for o in openings)
     summed = sum(o["y_high"] - o["y_low"] for o in openings)
+    ratio = ("" if math.isnan(open_area_ratio) else
+             f", open area ratio {open_area_ratio:.3g} (open area over the barrier's)")
     return (f"{n} opening{'s' if n != 1 else ''} (width x height: {sizes}), summed width "
-            f"{summed:.3g} m, open area ratio {open_area_ratio:.3g} (open area over the "
-            f"barrier's)")
+            f"{summed:.3g} m{ratio}")
