@@ -51,7 +51,7 @@ COLORMAP = "viridis"
 #: grain-size distribution).
 COLOURINGS = {"speed": ("speed", "speed [m/s]", COLORMAP),
               "height": ("height", "height z [m]", "cividis"),
-              "class": ("class", "size class (1 = finest)", "turbo")}
+              "class": ("class", "size class (1 = finest)", "plasma")}
 #: Fragment code of a grain's splat: the disc of the square, darkened towards its rim (a sphere
 #: lit from the camera); outside the disc nothing is drawn.
 SPHERE_SPLAT = """//VTK::Color::Impl
