@@ -33,7 +33,7 @@ from slitflow.metrics.study import (
     replicate_summary,
 )
 from slitflow.report.design import DesignTables, design_table
-from slitflow.report.language import SLITS, Outlet, barrier_words, outlet_of
+from slitflow.report.language import OPENINGS, SLITS, Outlet, barrier_words, outlet_of
 from slitflow.report.tables import BOOL, GIVEN, format_value, markdown_table
 
 #: Columns shown in report.md (all of them are in metrics.csv), in the units and precision of
@@ -148,6 +148,10 @@ def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
     if rep.design is not None:
         from slitflow.report.design import markdown_section
         out += markdown_section(rep.design.fits, rep.design.cases, cfg)
+        if outlet is OPENINGS:
+            out += ["For a barrier given by its openings the S/D of this section is the "
+                    "narrowest opening's width over D, the width that clogs first; the "
+                    "per-opening verdicts are under *Per opening*.", ""]
     out += ["## Skipped and flagged cases", ""]
     if skipped.empty and not flagged:
         out.append("None.")
