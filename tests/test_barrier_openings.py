@@ -135,7 +135,7 @@ def test_user_stl_with_two_openings_runs_and_passed_mass_adds_up(tmp_path, has_l
     assert sum(parts) == pytest.approx(total, rel=1e-9)
     assert row["pct_passed_o1"] + row["pct_passed_o2"] == pytest.approx(row["pct_not_retained"])
     assert all(p > 0 for p in parts)  # grains came through the slot and the window
-    assert 0.0 <= row["arch_height_o1"] <= 1.0 and 0.0 <= row["arch_height_o2"] <= 1.0
+    assert 0.0 <= row["arch_height_over_Ho1"] <= 1.0 and 0.0 <= row["arch_height_over_Ho2"] <= 1.0
     assert row["slit_count"] == 2 and row["open_width"] == pytest.approx(0.40)
     rep = build_report(out, figures=False, vtk=False)
     assert "passed_mass_o2" in (rep.out / "metrics.csv").read_text().splitlines()[0]
@@ -143,8 +143,10 @@ def test_user_stl_with_two_openings_runs_and_passed_mass_adds_up(tmp_path, has_l
     # an archive keeps what the per-opening metrics need: the same values from it alone
     archive_study(out, tmp_path / "archive")
     again = compute_study(tmp_path / "archive")[0].set_index("case").loc["theta40_open"]
-    for col in ("passed_mass_o1", "passed_mass_o2", "arch_height_o1", "arch_height_o2"):
+    for col in ("passed_mass_o1", "passed_mass_o2", "arch_height_over_Ho1",
+                "arch_height_over_Ho2"):
         assert again[col] == pytest.approx(row[col], rel=1e-6), col
+    assert again["jammed_o1"] == row["jammed_o1"] and again["jammed_o2"] == row["jammed_o2"]
 
 
 BAD = {
@@ -159,6 +161,8 @@ BAD = {
     "opening_outside_channel": (None, "openings = [{ y = [0.45, 0.65], z = [0.0, 0.5] }]",
                                 "inside the channel"),
     "mesh_without_openings": ((0.0, 0.0, 0.0), 'mesh = "dam.stl"', "barrier.openings"),
+    "away_from_barrier_x": ((-0.3, 0.0, 0.0), 'mesh = "dam.stl"\n' + OPENINGS_TOML,
+                            "geometry.barrier_x = 1.6"),
 }
 
 
@@ -177,6 +181,7 @@ def test_bad_barrier_input_is_one_line_exit_2_and_nothing_written(tmp_path, name
     assert len(lines_out) == 1 and lines_out[0].startswith("error:"), res.stderr
     assert needle in lines_out[0] and "Traceback" not in res.stderr
     assert ("barrier.mesh" in lines_out[0]) or ("barrier.openings" in lines_out[0])
+    assert lines_out[0].startswith(f"error: {study}: ")  # the study file first
     assert not out.exists()
 
 
