@@ -17,7 +17,7 @@ DEB_PKGS := liggghts openmpi-bin python3-paraview xvfb xauth
 # report.html in.
 TEST_DEB_PKGS := slurm-wlm munge chromium
 
-.PHONY: demo test docs deps debs test-debs install-debs venv clean
+.PHONY: demo test docs reports deps debs test-debs install-debs venv clean
 
 deps: debs venv
 
@@ -53,6 +53,11 @@ demo: deps
 # docs/reproduction.md and docs/design.md rendered from docs/writeup/ and the archives
 docs: venv
 	$(VENV)/bin/python -m slitflow.writeup
+
+# every committed report folder under docs/reproduction remade with its own command, then the
+# write-ups from them (minutes: the reports draw their figures and pictures)
+reports: venv
+	$(VENV)/bin/python -m slitflow.writeup --reports
 
 test: deps test-debs
 	$(VENV)/bin/ruff check .

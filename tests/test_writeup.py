@@ -108,3 +108,23 @@ def test_a_list_condition_matches_floats_as_stored():
     """S/r 3 and 6 are stored as 3.0000000000000004 and 6.000000000000001."""
     t = Archives(ARCHIVES).paper.metrics.where(slope=20.0, slit_over_r=[3.0, 6.0, 8.0])
     assert sorted(round(v, 6) for v in t.slit_over_r) == [3.0, 6.0, 8.0]
+
+
+def test_every_committed_report_folder_has_its_command():
+    """A report folder under docs/reproduction is remade by make reports, none by hand."""
+    from slitflow.writeup.reports import REPORTS
+
+    folders = {p.parent.name for p in ARCHIVES.glob("*/report.md")}
+    assert folders == set(REPORTS)
+    for name, args in REPORTS.items():
+        assert (ROOT / args[0] / "archive.json").is_file(), name
+        out = args[args.index("--out") + 1] if "--out" in args else args[0]
+        assert Path(out).name == name
+
+
+def test_remake_reports_refuses_an_unknown_folder():
+    from slitflow.errors import SlitflowError
+    from slitflow.writeup.reports import remake_reports
+
+    with pytest.raises(SlitflowError, match="unknown report folder 'nope'"):
+        remake_reports(ROOT, ["nope"])

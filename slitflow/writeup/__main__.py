@@ -15,8 +15,16 @@ def main(argv: list[str] | None = None) -> int:
                                              "the committed archives")
     ap.add_argument("--check", action="store_true",
                     help="write nothing; exit 1 and show the diff when a write-up is stale")
+    ap.add_argument("--reports", nargs="*", metavar="NAME", default=None,
+                    help="first remake the committed report folders (all, or those named) "
+                         "with their own slitflow report command (slitflow/writeup/reports.py)")
     args = ap.parse_args(argv)
     try:
+        if args.reports is not None:
+            from slitflow.writeup.build import repository_root
+            from slitflow.writeup.reports import remake_reports
+
+            remake_reports(repository_root(), args.reports)
         if args.check:
             diffs = check()
             sys.stdout.write("".join(diffs))

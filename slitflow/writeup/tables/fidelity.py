@@ -255,13 +255,21 @@ def _same(a, b) -> bool:
         return str(a) == str(b)
 
 
+#: columns of metrics.csv whose definition changed after paper_halt_v1.csv was written: an open
+#: case's approach flow is measured up to its closed reference's first contact
+#: (``metrics.core.approach_from_series``), so they differ without the run differing
+REDEFINED = ("approach_depth", "approach_velocity", "front_velocity", "froude",
+             "approach_source")
+
+
 def unchanged_by_rerun(A: Archives) -> list[str]:
     """The rerun cases whose every column shared by ``paper_halt_v1.csv`` and the paper
-    archive's ``metrics.csv`` (input hash aside) is the same to the last digit."""
+    archive's ``metrics.csv`` (input hash and the :data:`REDEFINED` columns aside) is the same
+    to the last digit."""
     old = A.file("paper_halt_v1.csv")
     new = A.paper.metrics
     cols = [c for c in old.frame.columns
-            if c in new.frame.columns and c not in ("case", "input_hash")]
+            if c in new.frame.columns and c not in ("case", "input_hash", *REDEFINED)]
     out = []
     for cid in reruns(A):
         a, b = old[cid], new[cid]
