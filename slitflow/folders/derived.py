@@ -84,6 +84,8 @@ class BarrierRecord:
     panels: tuple = ()  #: (y_low, y_high) of the solid parts
     openings: tuple = ()  #: declared openings (y_low, y_high, z_low, z_high); () for slits
     mesh: str | None = None  #: the user's CAD file, when the barrier came from one
+    #: the openings a closed reference shuts (its open barrier's, the same place and mesh)
+    shut_openings: tuple = ()
     reference_point: tuple | None = None  #: of the barrier's torque [m]
 
 

@@ -71,6 +71,10 @@ class Grains:
 
 
 def barrier_text(b: Barrier) -> str:
+    if b.shut and b.mesh is not None:
+        n = len(b.shut)
+        return f"a user mesh with its {n} opening{'s' if n > 1 else ''} shut as the closed " \
+               f"reference"
     if b.closed:
         return "no outlet as the closed reference"
     if b.openings:

@@ -11,12 +11,17 @@ Colours are RGB in 0..1. The colour map is named as matplotlib (and so pyvista) 
 
 from __future__ import annotations
 
-__all__ = ["BACKGROUND", "BARRIER_COLOUR", "BARRIER_OPACITY", "COLORMAP", "PARAVIEW_BARRIER",
-           "PARAVIEW_LINES", "PARAVIEW_PRESETS", "paraview_colormap"]
+__all__ = ["BACKGROUND", "BARRIER_COLOUR", "BARRIER_OPACITY", "CLASS_COLORMAP", "COLORMAP",
+           "HEIGHT_COLORMAP", "PARAVIEW_BARRIER", "PARAVIEW_LINES", "PARAVIEW_PRESETS",
+           "paraview_colormap"]
 
 #: Colour map of the grain speed: perceptually uniform and without grey in it, so a grain never
 #: looks like the barrier or the channel's lines.
 COLORMAP = "viridis"
+#: Colour maps of a deposit at rest (one colour in speed): by each grain's height above the
+#: bed (one grain size), by its size class (a grain-size distribution; distinct ends).
+HEIGHT_COLORMAP = "cividis"
+CLASS_COLORMAP = "plasma"
 #: matplotlib's name of a colour map -> ParaView's preset of the same map.
 PARAVIEW_PRESETS = {"viridis": "Viridis (matplotlib)"}
 BACKGROUND = (1.0, 1.0, 1.0)

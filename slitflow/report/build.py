@@ -30,6 +30,7 @@ from slitflow.metrics.study import (
     replicate_summary,
 )
 from slitflow.report.design import DesignTables, design_table
+from slitflow.report.language import outlet_of
 from slitflow.report.markdown import markdown_to_html, render_markdown
 
 
@@ -250,6 +251,6 @@ def _draw_figures(rep: ReportResult, everything: pd.DataFrame, cfg: MetricsConfi
 
     figs = all_figures(rep.metrics, rep.results, rep.summary, folder, rep.comparison)
     figs.update(design_figures(everything, rep.design, cfg.confidence, folder))
-    sweeps = sweep_figures(rep.summary, folder)  # shown before the per-case ones
+    sweeps = sweep_figures(rep.summary, folder, outlet_of(rep.metrics))  # before the per-case
     per_case = {k: v for k, v in figs.items() if k.startswith("Case ")}
     return {k: v for k, v in figs.items() if k not in per_case} | sweeps | per_case

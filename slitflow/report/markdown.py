@@ -20,24 +20,29 @@ import pandas as pd
 from slitflow.folders import load_manifest
 from slitflow.metrics.config import MetricsConfig
 from slitflow.metrics.study import axis_columns
+from slitflow.report.language import OPENINGS, SLITS, Outlet, barrier_words, outlet_of
 from slitflow.report.tables import BOOL, GIVEN, format_value, markdown_table
 
 if TYPE_CHECKING:
     from slitflow.report.build import ReportResult
 
-__all__ = ["SECTIONS", "TABLE", "markdown_to_html", "render_markdown", "sweep_section"]
+__all__ = ["SECTIONS", "TABLE", "barrier_section", "markdown_to_html", "render_markdown",
+           "sweep_section"]
 
 #: Columns shown in report.md (all of them are in metrics.csv), in the units and precision of
 #: the paper (:mod:`slitflow.report.tables`).
-TABLE = ["case", "slope", "slit_over_r", "t0", "arch_height_over_Hbar", "pct_not_retained",
-         "F_max_N", "F_max_N_ma", "M_max_over", "F_over_F0", "F_over_Fst", "t_lag", "froude",
+#: The outlet columns follow the study (:mod:`slitflow.report.language`): S/r, S/D50 and
+#: S/D_max, or the openings. One peak force, F_max^N (the peak of the sampled series, which
+#: F/F0 and the figures use too; docs/metrics.md).
+TABLE = ["case", "slope", "t0", "arch_height_over_Hbar", "pct_not_retained",
+         "F_max_N", "M_max_over", "F_over_F0", "F_over_Fst", "t_lag", "froude",
          "jammed", "t_clog"]
 
 
 @dataclass(frozen=True)
 class _View:
     """What several sections read of a report: the study, the finished, skipped and flagged
-    cases, and the swept columns."""
+    cases, the swept columns and the study's outlet measure."""
 
     rep: ReportResult
     cfg: MetricsConfig
@@ -46,6 +51,7 @@ class _View:
     skipped: pd.DataFrame
     flagged: list
     axes: list[tuple[str, str]]
+    outlet: Outlet
 
     @classmethod
     def of(cls, rep: ReportResult, cfg: MetricsConfig) -> _View:
@@ -53,7 +59,8 @@ class _View:
         flagged = [(cid, r) for cid, r in rep.results.items()
                    if r.row.get("state") == "done" and r.problems]
         return cls(rep, cfg, load_manifest(rep.study_dir), df[df["state"] == "done"],
-                   df[df["state"] != "done"], flagged, [(c, c) for c in axis_columns(df)])
+                   df[df["state"] != "done"], flagged, [(c, c) for c in axis_columns(df)],
+                   outlet_of(df))
 
 
 def _fmt(v) -> str:
@@ -78,26 +85,51 @@ def _title(v: _View) -> list[str]:
 
 def _metrics(v: _View) -> list[str]:
     out = ["## Metrics", ""]
-    out += _md_table(v.done, TABLE[:3] + v.axes + TABLE[3:])
-    out += ["", "Full table: `metrics.csv` (one row per case); replicate statistics and "
-            "clogging probability: `replicates.csv`; arrays: `metrics.h5`.", ""]
+    out += _md_table(v.done, TABLE[:2] + list(v.outlet.columns) + v.axes + TABLE[2:])
+    out += ["", "F_max^N is the peak of the barrier's normal force as sampled every series "
+            "interval (F/F0 is its ratio to the closed barrier's); the step-averaged and "
+            "moving-average peaks are `F_max_N_avg` and `F_max_N_ma` of `metrics.csv` "
+            "(docs/metrics.md). Full table: `metrics.csv` (one row per case); replicate "
+            "statistics and clogging probability: `replicates.csv`; arrays: `metrics.h5`.", ""]
     return out
 
 
-def _per_opening(v: _View) -> list[str]:
-    rows = [dict(o, case=cid) for cid, r in v.rep.results.items()
+def _opening_rows(v: _View) -> list[dict]:
+    return [dict(o, case=cid) for cid, r in v.rep.results.items()
             if r.row.get("state") == "done" for o in r.openings]
+
+
+def _barrier(v: _View) -> list[str]:
+    rows = _opening_rows(v)
+    return barrier_section(v.rep, rows) if rows else []
+
+
+def barrier_section(rep: ReportResult, per_opening: list[dict]) -> list[str]:
+    """The barrier by its openings (count, sizes, summed width, open area ratio) and what its
+    closed reference is."""
+    cid, first = next((c, r) for c, r in rep.results.items() if r.openings)
+    rows = [o for o in per_opening if o["case"] == cid]
+    text = barrier_words(rows, float(first.row.get("open_area_ratio", np.nan)))
+    return ["## Barrier", "", f"A barrier given by its openings: {text}. Its closed reference "
+            "(F0) is the same barrier with its openings shut, at the same place and of the same "
+            "thickness (a CAD mesh: the same mesh with a lid over each opening).", ""]
+
+
+def _per_opening(v: _View) -> list[str]:
+    rows = _opening_rows(v)
     if not rows:
         return []
     out = ["## Per opening", "",
            "Passed grains are given to the opening whose rectangle holds their (y, z) at "
            "the gauge, else to the nearest (docs/metrics.md); the masses add up to the "
-           "passed mass. Arch height over the opening's height, at the last frame. "
-           "Columns `passed_mass_o<k>`, `pct_passed_o<k>`, `arch_height_o<k>` of "
-           "`metrics.csv`.", ""]
+           "passed mass. Arch height over the opening's own height H_o<k>, at the last "
+           "frame; jammed and t_clog by the case's clogging rule applied to the mass "
+           "passed through the opening. Columns `passed_mass_o<k>`, `pct_passed_o<k>`, "
+           "`arch_height_over_Ho<k>`, `jammed_o<k>`, `t_clog_o<k>` of `metrics.csv`; "
+           "one figure per opening under Figures.", ""]
     out += _md_table(pd.DataFrame(rows), [
-        "case", "opening", "y_low", "y_high", "z_low", "z_high", "passed_mass",
-        "pct_passed", "arch_height_over_H"])
+        "case", "opening", "y_low", "y_high", "z_low", "z_high", "width", "passed_mass",
+        "pct_passed", ("arch_height_over_H", "H_arch/H_o"), "jammed", "t_clog"])
     return out + [""]
 
 
@@ -125,7 +157,7 @@ def _replicates(v: _View) -> list[str]:
     if s.empty:
         return []
     out = ["## Replicates and clogging probability", ""]
-    out += _md_table(s, ["slope", "slit_over_r", *v.axes, "n", "n_jammed",
+    out += _md_table(s, ["slope", *v.outlet.columns, *v.axes, "n", "n_jammed",
                          "clog_probability",
                          ("clog_ci_low", f"{v.cfg.confidence:.0%} CI low"),
                          "clog_ci_high", "F_max_N_mean", "F_max_N_std",
@@ -134,10 +166,11 @@ def _replicates(v: _View) -> list[str]:
 
 
 def _swept(v: _View) -> list[str]:
-    return sweep_section(v.study, v.rep.summary, v.axes)
+    return sweep_section(v.study, v.rep.summary, v.axes, v.outlet)
 
 
-def sweep_section(study: dict, summary: pd.DataFrame, axes: list[tuple[str, str]]) -> list[str]:
+def sweep_section(study: dict, summary: pd.DataFrame, axes: list[tuple[str, str]],
+                  outlet: Outlet = SLITS) -> list[str]:
     """The swept fields (study.json ``axes``) and the replicate means at every point of the
     sweep, open and closed barriers; nothing for a study without ``[sweep.fields]``."""
     listed = [a for a in study.get("axes", []) if isinstance(a, dict)]
@@ -149,11 +182,12 @@ def sweep_section(study: dict, summary: pd.DataFrame, axes: list[tuple[str, str]
         out.append(f"- `{a.get('field')}` (case ids and `run --filter`: `{a.get('name')}`): "
                    f"{values}")
     out += ["", "Each point of the sweep is a replicate group of its own: the means below pool "
-            "only the packing seeds of one slope, S/r and swept-field point, and F0 comes from "
+            f"only the packing seeds of one slope, {outlet.short} and swept-field point, and F0 "
+            "comes from "
             "the closed barrier of the same point. One figure per field under Figures "
             "(`figures/fig_sweep_<field>.png`).", ""]
     if not summary.empty:
-        out += _md_table(summary, ["slope", "slit_over_r", "closed", *axes, "n",
+        out += _md_table(summary, ["slope", *outlet.columns, "closed", *axes, "n",
                                    "pct_not_retained_mean", "pct_not_retained_std",
                                    "F_max_N_mean", "F_over_F0_mean",
                                    "arch_height_over_Hbar_mean"])
@@ -180,7 +214,12 @@ def _design(v: _View) -> list[str]:
         return []
     from slitflow.report.design import markdown_section
 
-    return markdown_section(v.rep.design.fits, v.rep.design.cases, v.cfg)
+    out = markdown_section(v.rep.design.fits, v.rep.design.cases, v.cfg)
+    if v.outlet is OPENINGS:
+        out += ["For a barrier given by its openings the S/D of this section is the "
+                "narrowest opening's width over D, the width that clogs first; the "
+                "per-opening verdicts are under *Per opening*.", ""]
+    return out
 
 
 def _skipped_and_flagged(v: _View) -> list[str]:
@@ -226,7 +265,7 @@ def _settings(v: _View) -> list[str]:
 
 
 #: The sections of report.md, in order.
-SECTIONS = (_title, _metrics, _per_opening, _per_class, _replicates, _swept, _baseline,
+SECTIONS = (_title, _metrics, _barrier, _per_opening, _per_class, _replicates, _swept, _baseline,
             _design, _skipped_and_flagged, _figures, _pictures, _settings)
 
 
