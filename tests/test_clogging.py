@@ -12,7 +12,7 @@ import pytest
 import statsmodels.api as sm
 from scipy import stats
 
-from slitflow.metrics import clogging
+from slitflow.metrics import clogging, likelihood
 
 
 def _synthetic(b0, b1, seed, reps=40, slope_coef=0.0, slopes=(0.0,)):
@@ -43,7 +43,7 @@ def test_profile_interval_is_where_the_likelihood_ratio_crosses_chi2():
     f = clogging.logistic_fit(x, y, confidence=0.95)
     c = f.critical[0.5]
     for end in (c.low, c.high):
-        d = clogging._profile_deviance(y.astype(float), x, None, end, 0.5)
+        d = likelihood.profile_deviance(y.astype(float), x, None, end, 0.5)
         assert d - f.deviance == pytest.approx(3.841, abs=1e-3)
 
 
@@ -85,7 +85,7 @@ def test_slope_coefficient_interval_and_likelihood_ratio_test():
     yf = y.astype(float)
     exog = np.column_stack([np.ones_like(x), x])
     for end in (f.covariate_low, f.covariate_high):   # where the deviance rises by chi2_1(0.95)
-        d = clogging._offset_deviance(yf, exog, end * (s - 30.0))
+        d = likelihood.offset_deviance(yf, exog, end * (s - 30.0))
         assert d - f.deviance == pytest.approx(3.841, abs=1e-3)
     # the likelihood-ratio test, by hand from the model without slope
     reduced = sm.GLM(yf, exog, family=sm.families.Binomial()).fit().deviance

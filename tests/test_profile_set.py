@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from slitflow.metrics import clogging
+from slitflow.metrics import clogging, likelihood
 from slitflow.metrics.profile import ProfileSet, scan_set
 
 CUT = 3.841458820694124   # chi2_1(0.95)
@@ -60,7 +60,7 @@ Y = np.array([1, 1, 1, 0, 1, 1, 0, 0, 1, 1, 0, 1, 1, 0, 0, 1], float)
 
 
 def _rise(fit, xc, level):
-    return clogging._profile_deviance(Y, X, None, xc, level) - fit.deviance
+    return likelihood.profile_deviance(Y, X, None, xc, level) - fit.deviance
 
 
 def test_a_synthetic_fit_whose_profile_set_is_two_disjoint_pieces():

@@ -38,11 +38,17 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import pandas as pd
 import statsmodels.api as sm
-from scipy import optimize, stats
+from scipy import stats
 from statsmodels.duration.survfunc import SurvfuncRight
 from statsmodels.tools.sm_exceptions import PerfectSeparationError, PerfectSeparationWarning
 
-from slitflow.metrics.profile import ProfileSet, scan_set
+from slitflow.metrics.likelihood import (
+    coefficient_interval,
+    covariate_lr_p,
+    critical_set,
+    logit,
+)
+from slitflow.metrics.profile import ProfileSet
 
 #: P(clog) levels the critical width is reported at.
 LEVELS = (0.5, 0.9)
@@ -107,10 +113,6 @@ class LogisticFit:
         return out
 
 
-def _logit(p: float) -> float:
-    return math.log(p / (1 - p))
-
-
 def separation_bracket(x, y) -> tuple[float, float] | None:
     """(largest S/D where every run clogged, smallest S/D where none did) when a threshold in
     S/D separates the outcomes completely or quasi-completely (clogging at the narrow side),
@@ -138,78 +140,6 @@ def _glm(y, exog, offset=None):
     with warnings.catch_warnings():
         warnings.simplefilter("error", PerfectSeparationWarning)
         return sm.GLM(y, exog, family=sm.families.Binomial(), offset=offset).fit()
-
-
-def _offset_deviance(y, exog, offset) -> float:
-    """Deviance of the GLM with a fixed offset; inf where it cannot be fitted (separated)."""
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            dev = float(sm.GLM(y, exog, family=sm.families.Binomial(), offset=offset)
-                        .fit().deviance)
-    except (PerfectSeparationError, np.linalg.LinAlgError, ValueError):
-        return math.inf
-    return dev if math.isfinite(dev) else math.inf
-
-
-def _profile_deviance(y, x, extra, xc: float, level: float) -> float:
-    """Deviance of the model constrained to P(clog) = level at S/D = xc (and at the covariate
-    values ``extra`` is centred on): logit P = logit(level) + b1 (x - xc) + b2 . extra."""
-    exog = np.column_stack([x - xc] + ([extra] if extra is not None else []))
-    return _offset_deviance(y, exog, np.full(len(y), _logit(level)))
-
-
-def critical_set(y, x, extra, deviance: float, level: float, confidence: float) -> ProfileSet:
-    """Profile-likelihood set of the S/D at which P(clog) = ``level``: every x_c with
-    D(x_c) - D_min <= chi2_1(confidence), D(x_c) the deviance of the model constrained to
-    P = level at x_c (:func:`_profile_deviance`). As x_c -> +-inf that model tends to the one
-    without S/D (b1 -> 0 with b1 x_c fixed), whose deviance is the limit of D at both ends, so
-    the set is unbounded on both sides exactly when the likelihood-ratio test of S/D does not
-    reject at ``confidence``. Scanned and refined by :func:`slitflow.metrics.profile.scan_set`
-    (its docstring gives the method's limits)."""
-    cut = deviance + stats.chi2.ppf(confidence, 1)
-    without_x = (np.ones((len(y), 1)) if extra is None
-                 else sm.add_constant(extra[:, None], has_constant="add"))
-    tail = _offset_deviance(y, without_x, None) - cut
-    span = max(float(np.ptp(x)), 1.0)
-    return scan_set(lambda xc: _profile_deviance(y, x, extra, xc, level) - cut,
-                    centre=float(np.mean([x.min(), x.max()])), scale=span / 2, tail=tail)
-
-def coefficient_interval(y, x, extra, estimate: float, se: float, deviance: float,
-                         confidence: float) -> tuple[float, float]:
-    """Profile-likelihood interval of the covariate's coefficient b2: the b2 with
-    D(b2) - D_min <= chi2_1(confidence), D(b2) the deviance of logit P = b0 + b1 x + b2 extra
-    with b2 fixed (an offset). D is convex in b2 (the logistic log-likelihood is concave), so
-    each side has at most one crossing: stepped out from the estimate in growing steps (from
-    the Wald standard error ``se``) to 10^4 se, then refined by Brent's method; a side that
-    stays below the cut is returned as -inf / +inf."""
-    cut = deviance + stats.chi2.ppf(confidence, 1)
-    exog = sm.add_constant(x, has_constant="add")
-
-    def f(b2):
-        return _offset_deviance(y, exog, b2 * extra) - cut
-
-    scale = se if math.isfinite(se) and se > 0 else max(abs(estimate), 1.0)
-    ends = []
-    for sign in (-1.0, 1.0):
-        inner, step, bound = estimate, scale / 4, sign * math.inf
-        while abs(inner - estimate) < 1e4 * scale:
-            outer = inner + sign * step
-            if f(outer) > 0:
-                bound = optimize.brentq(f, *sorted((inner, outer)), xtol=1e-9 * scale)
-                break
-            inner, step = outer, step * 2
-        ends.append(float(bound))
-    return ends[0], ends[1]
-
-
-def covariate_lr_p(y, x, deviance: float) -> float:
-    """Likelihood-ratio p-value of the covariate: the deviance of logit P = b0 + b1 x (the
-    same outcomes without the covariate) minus that of the full model, against chi2(1)."""
-    reduced = _offset_deviance(y, sm.add_constant(x, has_constant="add"), None)
-    if not math.isfinite(reduced):
-        return math.nan
-    return float(stats.chi2.sf(max(reduced - deviance, 0.0), 1))
 
 
 def logistic_fit(x, y, covariate=None, *, at=None, confidence: float = 0.95,
@@ -295,7 +225,7 @@ def logistic_fit(x, y, covariate=None, *, at=None, confidence: float = 0.95,
         out.covariate_p_lr = covariate_lr_p(y, x, out.deviance)
     b0, b1 = out.params["const"], out.params["S_over_D"]
     for lev in levels:
-        est = (_logit(lev) - b0) / b1 if b1 != 0 else math.nan
+        est = (logit(lev) - b0) / b1 if b1 != 0 else math.nan
         found = (critical_set(y, x, extra, out.deviance, lev, confidence)
                  if math.isfinite(est) else ProfileSet())
         out.critical[lev] = CriticalWidth(lev, est, found)
