@@ -211,7 +211,9 @@ def test_the_new_packing_archives_are_quoted_when_they_arrive(tmp_path):
     row = next(t for t in text.splitlines()
                if t.startswith("| 20 deg S/r 3 | settled | 12346"))
     assert f"| {ratio:.2f} |" in row
-    assert "packing_settled20/`)" in flat
+    assert "packing_settled20/`, one run each)" in flat
+    assert "At S/r 8 it gives" in flat and "At S/r 9 it gives" in flat
+    assert "S/r 10 with the settled block is not yet archived" in flat
     assert "no settled case at S/r 7-10 is archived" not in flat
     if "packing_settled20" not in Archives(ARCHIVES).names:
         assert "no settled case at S/r 7-10 is archived" in " ".join(
