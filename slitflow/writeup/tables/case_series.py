@@ -51,11 +51,14 @@ def _column(path: str, group: str, name: str) -> np.ndarray | None:
         return decode_column(h5[group][name])
 
 
-def _need(folder: Folder, case: str, group: str, name: str) -> np.ndarray:
+def column(folder: Folder, case: str, group: str, name: str) -> np.ndarray:
+    """Dataset ``group/name`` of the case's file, decoded; an error naming the file when the
+    file or the dataset is missing."""
     v = _column(_path(folder, case), group, name)
     if v is None:
         raise SourceError(f"{folder.label}/cases/{case}.h5: no {group}/{name}")
     return np.asarray(v)
+
 
 
 @lru_cache(maxsize=512)
@@ -88,18 +91,18 @@ def grain_mass(folder: Folder, case: str) -> float:
 
 def end_time(folder: Folder, case: str) -> float:
     """The last series time of the run [s]."""
-    return float(_need(folder, case, "series", "time")[-1])
+    return float(column(folder, case, "series", "time")[-1])
 
 
 def passed_pct_at(folder: Folder, case: str, time: float) -> float:
     """Percentage of the released mass past the gauge at simulation time ``time`` [s]: the
     series' ``passed_mass`` at its last row not after ``time`` (the run's last row when the
     run ended earlier)."""
-    t = _need(folder, case, "series", "time").astype(float)
+    t = column(folder, case, "series", "time").astype(float)
     k = int(np.searchsorted(t, time + 1e-9, side="right")) - 1
     if k < 0:
         return 0.0
-    pm = _need(folder, case, "series", "passed_mass").astype(float)
+    pm = column(folder, case, "series", "passed_mass").astype(float)
     return 100.0 * float(pm[k]) / released_mass(folder, case)
 
 
@@ -149,9 +152,9 @@ def arch_stop_times(folder: Folder, case: str) -> list[float]:
     from the archive's ``metrics.csv``, as in :func:`slitflow.metrics.case.metrics_from_tables`.
     """
     cfg = DEFAULT
-    times = _need(folder, case, "frames", "time").astype(float)
-    count = _need(folder, case, "frames", "count")
-    ke = _need(folder, case, "frames", "ke")
+    times = column(folder, case, "frames", "time").astype(float)
+    count = column(folder, case, "frames", "count")
+    ke = column(folder, case, "frames", "ke")
     t0 = float(folder.metrics[case]["t0"])
     halted = core.halted_intervals(count, ke, cfg).reshape(-1, cfg.n_intervals)
     a = core.arch_from_history(times, halted, t0, cfg)
@@ -160,7 +163,7 @@ def arch_stop_times(folder: Folder, case: str) -> list[float]:
 
 def _final(folder: Folder, case: str):
     """(x, radius, mass, barrier x) of the last frame's grains."""
-    x = _need(folder, case, "final", "x").astype(float)
+    x = column(folder, case, "final", "x").astype(float)
     r = _column(_path(folder, case), "final", "radius")
     m = _column(_path(folder, case), "final", "mass")
     cj = case_json(folder, case)
@@ -182,7 +185,7 @@ def grains_at_barrier(folder: Folder, case: str, gap: float = 1e-3) -> int:
     ``gap`` [m] of the plane ``derived.barrier.x`` or beyond it (a pressed contact overlaps),
     centre in front of a panel, not of a slit (``derived.barrier.slits``)."""
     x, r, _, bx = _final(folder, case)
-    y = _need(folder, case, "final", "y").astype(float)
+    y = column(folder, case, "final", "y").astype(float)
     face = np.ones(x.shape, bool)
     for lo, hi in Derived.of(case_json(folder, case)).barrier.slits:
         face &= ~((y > float(lo)) & (y < float(hi)))

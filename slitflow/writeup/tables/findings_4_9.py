@@ -19,17 +19,15 @@ import json
 import math
 import re
 import textwrap
-from functools import lru_cache
 
-import h5py
 import numpy as np
 from scipy import stats
 
-from slitflow.archive.layout import _get
 from slitflow.metrics.config import DEFAULT
 from slitflow.metrics.core import arch_from_history, halted_intervals
 from slitflow.writeup.filters import fmt
-from slitflow.writeup.sources import Column, Folder, SourceError, Table
+from slitflow.writeup.sources import Column, Folder, Table
+from slitflow.writeup.tables import case_series
 from slitflow.writeup.tables.design_cells import interval_text
 
 __all__ = ["and_list", "arch_times", "case_json", "front_peak_ratio",
@@ -37,22 +35,11 @@ __all__ = ["and_list", "arch_times", "case_json", "front_peak_ratio",
            "passed_kg", "reflow", "sim_seconds", "spearman", "wall_minutes"]
 
 
-@lru_cache(maxsize=1024)
-def _dataset(path: str, group: str, name: str) -> np.ndarray:
-    with h5py.File(path, "r") as h5:
-        if group not in h5 or name not in h5[group]:
-            raise SourceError(f"{path}: no dataset {group}/{name}")
-        return _get(h5[group][name])
-
-
 def _data(folder: Folder, case: str, group: str, *names: str) -> list[np.ndarray]:
-    """Datasets ``group/name`` of the case file ``<folder>/cases/<case>.h5``, decoded as the
-    archive reader decodes them (``archive.layout._get``); each read once per render. Only
-    the columns asked for are read: a whole case file takes ten times as long."""
-    path = folder.path / "cases" / f"{case}.h5"
-    if not path.is_file():
-        raise SourceError(f"{path}: no such case file")
-    return [np.asarray(_dataset(str(path), group, n)) for n in names]
+    """Datasets ``group/name`` of the case file ``<folder>/cases/<case>.h5``, decoded and read
+    once per render by :mod:`slitflow.writeup.tables.case_series`. Only the columns asked for
+    are read: a whole case file takes ten times as long."""
+    return [case_series.column(folder, case, group, n) for n in names]
 
 
 def _series(folder: Folder, case: str, *names: str) -> list[np.ndarray]:
@@ -168,7 +155,7 @@ def spearman(a: Column, b: Column) -> float:
 
 def case_json(folder: Folder, case: str) -> dict:
     """The case's ``case.json`` as archived (inputs and derived values: timestep, grading)."""
-    return json.loads(folder.attr(case, "case_json"))
+    return case_series.case_json(folder, case)
 
 
 def wall_minutes(folder: Folder, case: str) -> float:
