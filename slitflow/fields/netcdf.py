@@ -6,8 +6,9 @@ variables ``x``, ``y``, ``z`` [m] at the cell centres with ``axis`` X, Y, Z and 
 LIGGGHTS ``step`` beside it. An averaged axis is a scalar coordinate at the middle of its
 range, with its bounds, and every variable says so in ``cell_methods`` (``"y: mean"``). The
 column quantities have no ``z``. Global attributes record the case, the kernel and its width,
-the grid and slitflow's version. Written to a temporary file and renamed
-(:func:`slitflow.atomic.atomic_write`).
+the grid and slitflow's version, the barrier's x and the approach gauge's centre
+(``barrier_x_m``, ``approach_x_m``: where the report reads the approach profiles). Written to
+a temporary file and renamed (:func:`slitflow.atomic.atomic_write`).
 
 Why h5netcdf: NetCDF-4 is HDF5, which slitflow already reads and writes with h5py; h5netcdf
 writes it through h5py, with no second C library. ``xarray.open_dataset(path)`` reads it back
@@ -25,6 +26,7 @@ from slitflow.atomic import atomic_write
 from slitflow.fields.catalogue import describe
 from slitflow.fields.compute import FieldSet
 from slitflow.fields.grid import AXES
+from slitflow.study.derive import APPROACH_GAUGE_UPSTREAM_D
 
 __all__ = ["to_dataset", "write_netcdf"]
 
@@ -98,6 +100,9 @@ def to_dataset(fs: FieldSet):
         "averaged_axes": "".join(averaged),
         "slope_deg": src.slope,
         "d50_m": src.d50,
+        "barrier_x_m": float(src.params.geometry.barrier_x),
+        "approach_x_m": float(src.params.geometry.barrier_x
+                              - APPROACH_GAUGE_UPSTREAM_D * src.d50),
         "grain_density_kg_m3": src.grain_density,
         "phi_min": p.phi_min,
         "contact_stress": int(p.contacts),

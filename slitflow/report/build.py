@@ -52,6 +52,7 @@ class ReportResult:
     design: DesignTables | None = None  # design.csv, its fits and cases (report.design)
     classes: pd.DataFrame | None = None  # per size class (classes.csv), graded studies only
     pictures: object = None  # slitflow.render.study.StudyPictures, when drawn
+    fields: list = field(default_factory=list)  # report.fields_section.FieldsCase per case
 
     def __post_init__(self):
         self.out = self.study_dir if self.out is None else self.out
@@ -182,6 +183,7 @@ def build_report(study_dir: str | Path, cfg: MetricsConfig = DEFAULT, *, figures
         write_metrics_h5(dest / "metrics.h5", df, rep.summary, results, cfg)
         if figures:
             rep.figures = _draw_figures(rep, everything, cfg, dest / "figures")
+            rep.fields = _fields(rep, dest / "figures")
     except BaseException:
         if drawing is not None:
             drawing.cancel()
@@ -239,6 +241,17 @@ def _write_tables(rep: ReportResult, dest: Path) -> None:
     if rep.classes is not None and not rep.classes.empty:
         atomic_write_text(dest / "classes.csv", rep.classes.to_csv(index=False))
     atomic_write_text(dest / "design.csv", rep.design.csv.to_csv(index=False))
+
+
+def _fields(rep: ReportResult, folder: Path) -> list:
+    """The Fields section's records and figures (:mod:`slitflow.report.fields_section`)."""
+    from slitflow.report.fields_section import fields_figures, find_field_files
+
+    dirs = None if rep.archive else {cid: f.path for cid, f in
+                                     StudyFolder(rep.study_dir).folders_by_id().items()}
+    files = find_field_files(rep.study_dir, dirs)
+    files = {cid: p for cid, p in files.items() if cid in set(rep.metrics["case"])}
+    return fields_figures(files, rep.metrics, folder)[0] if files else []
 
 
 def _draw_figures(rep: ReportResult, everything: pd.DataFrame, cfg: MetricsConfig,

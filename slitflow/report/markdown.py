@@ -260,13 +260,19 @@ def _pictures(v: _View) -> list[str]:
     return pictures_section(v.rep.pictures, v.rep.out, v.rep.archive)
 
 
+def _fields(v: _View) -> list[str]:
+    from slitflow.report.fields_section import markdown_section
+
+    return markdown_section(v.rep.fields, v.rep.out)
+
+
 def _settings(v: _View) -> list[str]:
     return ["## Settings", "", "```", json.dumps(v.cfg.to_dict(), indent=1), "```", ""]
 
 
 #: The sections of report.md, in order.
 SECTIONS = (_title, _metrics, _barrier, _per_opening, _per_class, _replicates, _swept, _baseline,
-            _design, _skipped_and_flagged, _figures, _pictures, _settings)
+            _design, _fields, _skipped_and_flagged, _figures, _pictures, _settings)
 
 
 def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:
