@@ -39,6 +39,8 @@ CASE_FILES = {
     "contacts": "post/contacts_*.dump",
     "wall_contacts": "post/wall_contacts_*.dump",
     "wall_forces": "post/wall_forces_*.dump",
+    "barrier_contacts": "post/barrier_contacts_*.dump",
+    "barrier_mesh": "post/barrier_*.vtk",
     "series": "post/series.txt",
     "passed_particles": "post/passed_particles.txt",
     "settle": "post/settle.txt",

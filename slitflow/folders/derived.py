@@ -184,6 +184,9 @@ class Derived:
     contacts : mapping or None
         What the deck dumps of the contacts (``output.contacts``: files and columns),
         ``None`` without contact output.
+    barrier_pressure : mapping or None
+        What the deck dumps of the load on the barrier (``output.barrier_pressure``: files,
+        interval in steps, columns), ``None`` without it.
 
     Notes
     -----
@@ -217,6 +220,7 @@ class Derived:
     grading: GradingRecord | None = None
     settle: Mapping | None = None
     contacts: Mapping | None = None
+    barrier_pressure: Mapping | None = None
     #: the keys the ``derived`` table held (what :meth:`missing` checks)
     present: frozenset = field(default=frozenset(), repr=False, compare=False)
 

@@ -19,6 +19,7 @@ from slitflow.folders import Derived
 from slitflow.metrics import core, design
 from slitflow.metrics.classes import class_rows
 from slitflow.metrics.config import DEFAULT, MetricsConfig
+from slitflow.metrics.load_frames import LoadTable, load_columns
 from slitflow.metrics.openings import opening_columns, opening_rows, openings_of
 from slitflow.metrics.tables import (
     CaseTables,
@@ -66,6 +67,9 @@ class CaseResult:
     #: and slope, when the deck printed them: what :func:`share_arrival` measures again at
     #: the front's arrival time of the closed reference.
     gauge: dict | None = None
+    #: The barrier-load frames of ``output.barrier_pressure``
+    #: (:class:`slitflow.metrics.load_frames.LoadTable`), None without them.
+    load: LoadTable | None = None
 
     @property
     def problems(self) -> list[str]:
@@ -202,11 +206,14 @@ def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResu
         if t.passed is None:
             flags.append("no passed_particles.txt: passed mass per opening is 0")
     per_class = class_rows(cj, t.passed, t.final)
+    if t.load is not None:  # output.barrier_pressure: where the load acts on the face
+        row.update(load_columns(t.load))
+        flags += t.load.flags
     row["flags"] = "; ".join(flags)
     if curves is not None:
         s = s.assign(**{f"passed_mass_o{k + 1}": curve for k, curve in enumerate(curves)})
     return CaseResult(row, True, arch=arch, series=s, flags=flags, openings=per_opening,
-                      classes=per_class, gauge=gauge)
+                      classes=per_class, gauge=gauge, load=t.load)
 
 
 def _case_columns(t: CaseTables, cj: dict) -> dict:

@@ -108,6 +108,9 @@ class CaseTables:
     frames: FrameTable | None = None
     final: FinalFrame | None = None
     config: dict = field(default_factory=lambda: table_config(DEFAULT))
+    #: The barrier-load frames of ``output.barrier_pressure``
+    #: (:class:`slitflow.metrics.load_frames.LoadTable`); None without that output.
+    load: object | None = None
 
 
 def check_case_json(cj, where: str = "case.json") -> dict:
@@ -299,4 +302,7 @@ def read_case_folder(case_dir: str | Path, cfg: MetricsConfig = DEFAULT) -> Case
             t.flags.append(f"passed_particles.txt unreadable: {exc}")
     if t.series is not None:
         t.frames, t.final = frame_tables(case_dir, cj, cfg, t.flags)
+    from slitflow.metrics.load_frames import read_load
+
+    t.load = read_load(case_dir, cj, t.series, case_geometry(cj)[1])
     return t

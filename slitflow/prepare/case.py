@@ -277,6 +277,8 @@ def _derived(case: dict, c: Case, dt: float, dt_how: str, ctx: dict, barrier: Ba
     }
     if ctx["contacts"] is not None:  # output.contacts: what the deck dumps, column by column
         derived["contacts"] = ctx["contacts"]
+    if ctx["barrier_pressure"] is not None:  # output.barrier_pressure: files and columns
+        derived["barrier_pressure"] = ctx["barrier_pressure"]
     if bed is not None:  # not released mass: frozen, left out of every count
         derived["bed"] = bed
     if grains.summary is not None:

@@ -22,6 +22,7 @@ from slitflow.prepare.barrier import Barrier
 from slitflow.prepare.contact import contact_settings
 from slitflow.prepare.contacts import contact_section
 from slitflow.prepare.packing import footprint
+from slitflow.prepare.pressure import interval_steps, pressure_section
 from slitflow.study import grading
 from slitflow.study.derive import (
     APPROACH_GAUGE_HALF_LENGTH_D,
@@ -192,5 +193,8 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
                                              lift=bed["lift"], dump=BED_DUMP),
         "grains": "all" if bed is None else "flow",
         "contacts": contact_section(out.contacts, g.length, g.width, g.height, g.lid),
+        "barrier_pressure": pressure_section(out.barrier_pressure, interval_steps(
+            out.barrier_pressure_interval, steps(out.dump_interval, dt), out.series_interval,
+            steps(out.series_interval, dt), lambda s: steps(s, dt))),
         "settings": settings,  # for the manifest; no template renders it
     }

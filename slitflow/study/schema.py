@@ -289,6 +289,15 @@ FIELDS: tuple[Field, ...] = (
       "(post/contacts_<step>.dump), grains on the barrier (post/wall_contacts_<step>.dump) "
       "and the force of each plane wall on each grain (post/wall_forces_<step>.dump). Off: "
       "the deck is the one without it, line for line."),
+    F("output.barrier_pressure", "bool", False, "-", "Dump the load on the barrier face for "
+      "the load-distribution metrics (docs/metrics.md): every grain contact on the barrier "
+      "mesh with its point and force (post/barrier_contacts_<step>.dump) and the per-triangle "
+      "force per area of fix mesh/surface/stress (post/barrier_<step>.vtk, also shown by "
+      "slitflow paraview). Off: the deck is the one without it, line for line."),
+    F("output.barrier_pressure_interval", "float", 0.0, "s", "Simulated time between two "
+      "barrier-load dumps of output.barrier_pressure; 0 dumps them with the particles "
+      "(output.dump_interval). A multiple of output.series_interval puts a dump on the step of "
+      "the series' F_max.", lo=0.0),
 )
 
 BY_PATH: dict[str, Field] = {f.path: f for f in FIELDS}
