@@ -1,0 +1,98 @@
+"""The barrier-load output of real LIGGGHTS runs (``output.barrier_pressure``).
+
+The smoke preset (150 grains, 40 deg, 1 s of simulated time, a second of wall time per case)
+with the option on and the load dumped at every series row:
+
+* the per-triangle force per area times the triangle areas sums to the force LIGGGHTS
+  reports on the barrier (``f_barrier``, the series' ``fx fy fz`` at the same step) within
+  2 % at every row where the force is not negligible;
+* the contacts' moment about the barrier's base line over their force, ``h_F``, is the
+  series' ``my / fx`` there too (within the end-of-step recomputation of the contacts);
+* the "at F_max" frame is the series' F_max row, and the option changes no trajectory: the
+  series is the one of the same case without it, byte for byte.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from slitflow import liggghts
+from slitflow.io import read_series
+from slitflow.io.barrier_load import load_paths, read_mesh_load
+from slitflow.metrics.case import case_metrics
+from tests.conftest import prepared_study
+
+pytestmark = [pytest.mark.liggghts, pytest.mark.slow]
+
+SMOKE_PRESSURE = """preset = "smoke"
+[study]
+name = "smokepressure"
+[output]
+barrier_pressure = true
+barrier_pressure_interval = 0.005
+"""
+CASES = ("theta40_closed", "theta40_Sr4")
+
+
+@pytest.fixture(scope="module")
+def pressure_study(has_liggghts, tmp_path_factory) -> Path:
+    study = prepared_study(tmp_path_factory.mktemp("pressure"), "smokepressure",
+                           SMOKE_PRESSURE)
+    for case in CASES:
+        liggghts.run("in.slitflow", study / case, output="out.txt", timeout=300)
+    return study
+
+
+@pytest.fixture(scope="module")
+def plain_closed(has_liggghts, tmp_path_factory) -> Path:
+    study = prepared_study(tmp_path_factory.mktemp("plain"), "smoke")
+    liggghts.run("in.slitflow", study / "theta40_closed", output="out.txt", timeout=300)
+    return study / "theta40_closed"
+
+
+def _loaded_rows(case: Path):
+    s = read_series(case / "post" / "series.txt").set_index("step")
+    f = s[["fx", "fy", "fz"]].to_numpy(float)
+    big = np.linalg.norm(f, axis=1) > 0.01 * np.linalg.norm(f, axis=1).max()
+    return s, set(s.index[big])
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_triangles_integrate_to_f_barrier(pressure_study, name):
+    case = pressure_study / name
+    s, loaded = _loaded_rows(case)
+    files = dict(load_paths(case, "post/barrier_*.vtk"))
+    assert loaded <= set(files), "a load frame at every series row"
+    for step in sorted(loaded):
+        total = read_mesh_load(files[step]).total
+        ref = s.loc[step, ["fx", "fy", "fz"]].to_numpy(float)
+        assert np.linalg.norm(total - ref) <= 0.02 * np.linalg.norm(ref), step
+    assert len(loaded) > 20
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_resultant_height_is_the_moment_over_the_force(pressure_study, name):
+    case = pressure_study / name
+    r = case_metrics(case)
+    s, loaded = _loaded_rows(case)
+    t = r.load
+    rows = [k for k, step in enumerate(t.step) if step in loaded and s.loc[step, "fx"] > 0
+            and s.loc[step, "fx"] > 0.05 * s["fx"].max()]
+    series_hf = np.array([s.loc[t.step[k], "my"] / s.loc[t.step[k], "fx"] for k in rows])
+    rel = np.abs(t.h_F[rows] / series_hf - 1.0)
+    assert np.median(rel) < 0.02 and np.all(t.h_F[rows] <= t.h[rows])
+    assert t.peak.step == int(s["fx"].idxmax())
+    assert r.row["load_F_peak"] == pytest.approx(r.row["F_max_N"], rel=0.15)
+    assert 0.0 < r.row["hF_over_h_peak"] < 1.0 and 0.0 < r.row["hF_over_h_rest"] < 1.0
+    if name.endswith("closed"):
+        assert np.isnan(r.row["edge_factor_peak"])
+    else:
+        assert r.row["edge_factor_rest"] > 1.0
+
+
+def test_option_changes_no_trajectory(pressure_study, plain_closed):
+    with_option = (pressure_study / "theta40_closed" / "post" / "series.txt").read_bytes()
+    assert with_option == (plain_closed / "post" / "series.txt").read_bytes()
