@@ -201,3 +201,26 @@ def test_case_without_the_option_has_no_load_values():
     assert r.load is None
     assert all(math.isnan(r.row.get(k, math.nan)) for k in LOAD_COLUMNS)
     assert "barrier load" not in r.row["flags"]
+
+
+# ---- ParaView ---------------------------------------------------------------------------------
+
+def test_paraview_series_of_the_triangle_load(tmp_path):
+    """barrier_load.pvd: one piece per dumped step at step x dt, each the barrier mesh with
+    the per-triangle pressure LIGGGHTS wrote (read back by VTK itself)."""
+    pv = pytest.importorskip("pyvista")
+    from slitflow.io.vtk.load import write_load_pvd
+
+    cj = _case_json()
+    rec, dt = cj["derived"]["barrier_pressure"], cj["derived"]["timestep"]
+    pvd = write_load_pvd(CASE, tmp_path, rec["mesh"], dt)
+    text = pvd.read_text()
+    assert f'timestep="{5368 * dt!r}"' in text and "barrier_load_12078.vtp" in text
+    for step in (5368, 12078):
+        m = read_mesh_load(CASE / "post" / f"barrier_{step}.vtk")
+        grid = pv.read(tmp_path / "barrier_load" / f"barrier_load_{step}.vtp")
+        assert grid.n_cells == len(m.area)
+        np.testing.assert_allclose(grid.cell_data["pressure"] * grid.cell_data["area"],
+                                   m.traction[:, 0] * m.area)
+        np.testing.assert_allclose(grid.compute_cell_sizes()["Area"], m.area, rtol=1e-6)
+    assert write_load_pvd(DATA / "liggghts_case", tmp_path / "none", rec["mesh"], dt) is None

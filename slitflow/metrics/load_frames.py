@@ -48,6 +48,10 @@ class LoadTable:
         The barrier face's cells.
     peak, rest : LoadSnapshot or None
         The frame at F_max and the last frame.
+    bed : float
+        Height of the bed's top [m] the heights are measured from.
+    flags : list of str
+        What could not be read.
     """
 
     step: np.ndarray
@@ -59,6 +63,7 @@ class LoadTable:
     grid: FaceGrid
     peak: LoadSnapshot | None = None
     rest: LoadSnapshot | None = None
+    bed: float = 0.0  #: height of the bed's top [m]
     flags: list[str] = field(default_factory=list)
 
 
@@ -140,7 +145,7 @@ def read_load(case_dir: str | Path, cj: dict, series: pd.DataFrame | None,
         force=np.array([s.force for s in snaps]),
         mesh_force=_mesh_forces(case_dir, record["mesh"], steps, flags),
         h_F=np.array([s.h_F for s in snaps]), h=np.array([s.h for s in snaps]),
-        grid=grid, flags=flags)
+        grid=grid, bed=d.bed_lift, flags=flags)
     if snaps:
         peak = _peak_step(series)
         k = len(snaps) - 1 if peak is None else int(np.argmin(np.abs(steps - peak)))

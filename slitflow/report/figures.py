@@ -298,4 +298,7 @@ def all_figures(df, results, summary, out: Path,
     for cid, res in results.items():
         if res.ok and res.series is not None:
             figs[f"Case {cid}"] = fig_case(res, out / "cases", outlet)
+    from slitflow.report.load import load_figures
+
+    figs.update(load_figures(results, out / "cases"))  # output.barrier_pressure only
     return figs

@@ -260,13 +260,19 @@ def _pictures(v: _View) -> list[str]:
     return pictures_section(v.rep.pictures, v.rep.out, v.rep.archive)
 
 
+def _load(v: _View) -> list[str]:
+    from slitflow.report.load import load_section
+
+    return load_section(v)
+
+
 def _settings(v: _View) -> list[str]:
     return ["## Settings", "", "```", json.dumps(v.cfg.to_dict(), indent=1), "```", ""]
 
 
 #: The sections of report.md, in order.
 SECTIONS = (_title, _metrics, _barrier, _per_opening, _per_class, _replicates, _swept, _baseline,
-            _design, _skipped_and_flagged, _figures, _pictures, _settings)
+            _design, _load, _skipped_and_flagged, _figures, _pictures, _settings)
 
 
 def render_markdown(rep: ReportResult, cfg: MetricsConfig) -> str:

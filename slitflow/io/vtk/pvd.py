@@ -6,6 +6,7 @@ What ParaView gets (``docs/paraview.md``)::
     <out>/particles.pvd             the particles alone
     <out>/particles/particles_<step>.vtp
     <out>/barrier.vtp               the barrier mesh (from meshes/barrier.stl), static
+    <out>/barrier_load.pvd          with output.barrier_pressure: the per-triangle load
 
 Why these choices:
 
@@ -273,5 +274,22 @@ def write_case_pvd(case_dir: str | os.PathLike, out: str | os.PathLike | None = 
     case = Path(case_dir)
     res = write_case_h5(case)
     stl = case / CASE_FILES["barrier"]
-    return write_pvd(iter_h5_frames(res.path), Path(out) if out else case / CASE_FILES["paraview"],
-                     barrier_stl=stl if stl.exists() else None)
+    dest = Path(out) if out else case / CASE_FILES["paraview"]
+    summary = write_pvd(iter_h5_frames(res.path), dest,
+                        barrier_stl=stl if stl.exists() else None)
+    _barrier_load(case, dest)
+    return summary
+
+
+def _barrier_load(case: Path, dest: Path) -> None:
+    """``barrier_load.pvd`` beside the series when the case dumped its barrier's
+    per-triangle load (``output.barrier_pressure``; :mod:`slitflow.io.vtk.load`)."""
+    from slitflow.folders import Derived, read_json_object
+    from slitflow.io.vtk.load import write_load_pvd
+
+    cj = case / CASE_FILES["case_json"]
+    if not cj.exists():
+        return
+    d = Derived.of(read_json_object(cj))
+    if d.barrier_pressure and d.timestep:
+        write_load_pvd(case, dest, d.barrier_pressure["mesh"], float(d.timestep))

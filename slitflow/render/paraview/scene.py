@@ -17,6 +17,10 @@ What the scene shows (``docs/paraview.md``, "One command"):
   the case, so colours mean the same at every time), with a colour bar titled in m/s;
 * block 1, the barrier, as a translucent grey surface (``SETTINGS["barrier_colour"]``), and
   the channel's edges as an outline;
+* with ``SETTINGS["barrier_load"]`` (a case run with ``output.barrier_pressure``), the
+  barrier's triangles of ``barrier_load.pvd`` coloured by their barrier-normal ``pressure``
+  [Pa] (cell data) on a fixed range ``0 .. SETTINGS["pressure_max"]``, with a second colour
+  bar;
 * the animation time in seconds in the upper left corner;
 * the camera of ``SETTINGS["camera"]`` (computed from the channel's geometry).
 """
@@ -74,6 +78,30 @@ def _barrier(pv, view, reader, s):
     return barrier
 
 
+def _barrier_load(pv, view, here, s):
+    load = pv.PVDReader(registrationName="barrier_load.pvd",
+                        FileName=os.path.join(here, s["barrier_load"]))
+    shown = pv.Show(load, view)
+    shown.Representation = "Surface"
+    pv.ColorBy(shown, ("CELLS", "pressure"))
+    lut = pv.GetColorTransferFunction("pressure")
+    lut.ApplyPreset("Inferno (matplotlib)", True)
+    lut.AutomaticRescaleRangeMode = "Never"
+    lut.RescaleTransferFunction(0.0, s["pressure_max"])
+    shown.SetScalarBarVisibility(view, True)
+    bar = pv.GetScalarBar(lut, view)
+    bar.Title = "barrier pressure [Pa]"
+    bar.ComponentTitle = ""
+    bar.TitleColor = s["line_colour"]
+    bar.LabelColor = s["line_colour"]
+    bar.WindowLocation = "Any Location"
+    bar.Orientation = "Vertical"
+    bar.Position = [s["colorbar_position"][0] - 0.12, s["colorbar_position"][1]]
+    bar.ScalarBarLength = 0.6
+    bar.RangeLabelFormat = "%-#.3g"
+    return load
+
+
 def _channel(pv, view, s):
     lo, hi = s["channel"]
     box = pv.Box(registrationName="channel")
@@ -119,6 +147,8 @@ def build(settings, here):
     view.Background = settings["background"]
     _grains(pv, view, reader, settings)
     _barrier(pv, view, reader, settings)
+    if settings.get("barrier_load"):
+        _barrier_load(pv, view, here, settings)
     _channel(pv, view, settings)
     _time(pv, view, settings)
     pv.Hide(reader, view)

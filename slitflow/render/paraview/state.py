@@ -115,7 +115,23 @@ def case_settings(case: str | os.PathLike, size: tuple[int, int] = SIZE) -> dict
         "sphere_resolution": [16, 12],
         "colorbar_position": [0.86, 0.15],
         "size": list(size),
+        **_barrier_load(case, info),
     }
+
+
+def _barrier_load(case: Path, info: dict) -> dict:
+    """With ``output.barrier_pressure``: the per-triangle load beside the series
+    (:mod:`slitflow.io.vtk.load`) and its largest barrier-normal pressure [Pa] over all steps,
+    the fixed top of its colour range; {} without it."""
+    from slitflow.io.barrier_load import load_paths, read_mesh_load
+
+    record = Derived.of(info).barrier_pressure
+    if not record or not (case / CASE_FILES["paraview"] / "barrier_load.pvd").exists():
+        return {}
+    top = max((float(np.max(read_mesh_load(p).traction[:, 0], initial=0.0))
+               for _, p in load_paths(case, record["mesh"])), default=0.0)
+    return {"barrier_load": "barrier_load.pvd",
+            "pressure_max": float(f"{top:.3g}") if top > 0 else 1.0}
 
 
 def state_text(settings: dict) -> str:
