@@ -25,8 +25,7 @@ from slitflow.io.barrier_load import (
 )
 from slitflow.io.errors import DumpFormatError
 from slitflow.metrics import load_distribution as ld
-from slitflow.metrics.case import case_metrics
-from slitflow.metrics.load_frames import LOAD_COLUMNS, barrier_face, read_load
+from slitflow.metrics.load_frames import barrier_face, read_load
 from slitflow.prepare.contacts import WALL_COLUMNS
 from slitflow.prepare.pressure import interval_steps
 
@@ -192,15 +191,15 @@ def test_interval_steps_align_with_the_series():
     assert interval_steps(0.0123, 1226, 0.005, 61, lambda s: round(s / 8.16e-5)) == 151
 
 
-# ---- a case without the option ----------------------------------------------------------------
+# ---- a case without the option (the run ones: tests/test_barrier_load_liggghts.py) -------------
 
-def test_case_without_the_option_has_no_load_values():
-    """tests/data/liggghts_case was run without output.barrier_pressure: its row holds no
-    load value (a study's metrics.csv shows NaN there), no flag, no table."""
-    r = case_metrics(DATA / "liggghts_case")
-    assert r.load is None
-    assert all(math.isnan(r.row.get(k, math.nan)) for k in LOAD_COLUMNS)
-    assert "barrier load" not in r.row["flags"]
+def test_no_load_no_figure_no_section(tmp_path):
+    from slitflow.metrics.case import CaseResult
+    from slitflow.report.load import load_figures
+
+    res = CaseResult({"case": "x", "state": "done"}, True)
+    assert load_figures({"x": res}, tmp_path / "figs") == {}
+    assert not (tmp_path / "figs").exists()
 
 
 # ---- ParaView ---------------------------------------------------------------------------------

@@ -14,6 +14,7 @@ with the option on and the load dumped at every series row:
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +24,7 @@ from slitflow import liggghts
 from slitflow.io import read_series
 from slitflow.io.barrier_load import load_paths, read_mesh_load
 from slitflow.metrics.case import case_metrics
+from slitflow.metrics.load_frames import LOAD_COLUMNS
 from tests.conftest import prepared_study
 
 pytestmark = [pytest.mark.liggghts, pytest.mark.slow]
@@ -96,3 +98,48 @@ def test_resultant_height_is_the_moment_over_the_force(pressure_study, name):
 def test_option_changes_no_trajectory(pressure_study, plain_closed):
     with_option = (pressure_study / "theta40_closed" / "post" / "series.txt").read_bytes()
     assert with_option == (plain_closed / "post" / "series.txt").read_bytes()
+
+
+def test_figure_and_paraview_of_the_load(pressure_study, tmp_path):
+    """Each case with the output gets its report figure, and its ParaView folder the
+    per-triangle series, which the state colours on the range of the largest pressure."""
+    from slitflow.io import write_case_pvd
+    from slitflow.render.paraview.state import case_settings
+    from slitflow.report.load import load_figures
+
+    case = pressure_study / "theta40_Sr4"
+    results = {name: case_metrics(pressure_study / name) for name in CASES}
+    figs = load_figures(results, tmp_path)
+    assert sorted(p[0].name for p in figs.values()) == [f"load_{n}.png" for n in sorted(CASES)]
+    assert all(p[0].stat().st_size > 10_000 for p in figs.values())
+    write_case_pvd(case)
+    pvd = case / "paraview" / "barrier_load.pvd"
+    assert pvd.read_text().count("<DataSet") == len(load_paths(case, "post/barrier_*.vtk"))
+    top = max(read_mesh_load(p).traction[:, 0].max() for _, p in
+              load_paths(case, "post/barrier_*.vtk"))
+    s = case_settings(case)
+    assert s["barrier_load"] == "barrier_load.pvd"
+    assert s["pressure_max"] == pytest.approx(top, rel=5e-3)
+
+
+def test_case_without_the_option_has_nan_columns_and_no_figure(plain_closed, tmp_path):
+    from slitflow.report.load import load_figures
+
+    r = case_metrics(plain_closed)
+    assert r.ok and r.load is None and not np.isnan(r.row["F_max_N"])
+    assert all(np.isnan(r.row.get(k, np.nan)) for k in LOAD_COLUMNS)
+    assert "barrier load" not in r.row["flags"]
+    assert load_figures({"theta40_closed": r}, tmp_path / "figs") == {}
+    assert not (tmp_path / "figs").exists()
+
+
+def test_case_with_the_option_but_no_files_is_flagged(pressure_study, tmp_path):
+    """The option on, its files gone: NaN columns and a one-line flag; the metrics count."""
+    case = shutil.copytree(pressure_study / "theta40_closed", tmp_path / "case")
+    for p in (case / "post").glob("barrier_*"):
+        p.unlink()
+    r = case_metrics(case)
+    assert r.ok and r.load is not None and r.load.peak is None
+    assert all(np.isnan(r.row[k]) for k in LOAD_COLUMNS)
+    assert "barrier load: no post/barrier_contacts_*.dump" in r.row["flags"]
+    assert not np.isnan(r.row["F_max_N"])
