@@ -223,3 +223,43 @@ def test_paraview_series_of_the_triangle_load(tmp_path):
                                    m.traction[:, 0] * m.area)
         np.testing.assert_allclose(grid.compute_cell_sizes()["Area"], m.area, rtol=1e-6)
     assert write_load_pvd(DATA / "liggghts_case", tmp_path / "none", rec["mesh"], dt) is None
+
+
+# ---- the study fields -------------------------------------------------------------------------
+
+@pytest.mark.parametrize("extra,message", [
+    ("barrier_pressure_interval = 0.01", "output.barrier_pressure_interval = 0.01: only with "
+                                         "output.barrier_pressure = true"),
+    ("barrier_pressure = true\nbarrier_pressure_interval = 5.0",
+     "output.barrier_pressure_interval = 5.0: must be <= run.end_time"),
+    ("barrier_pressure_interval = -1.0", "output.barrier_pressure_interval"),
+])
+def test_bad_interval_is_one_line_exit_2(tmp_path, extra, message):
+    from tests.conftest import slitflow_cli
+
+    (tmp_path / "s.toml").write_text(f'preset = "smoke"\n[output]\n{extra}\n')
+    res = slitflow_cli("prepare", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out"))
+    assert res.returncode == 2, res.stderr
+    assert message in res.stderr and "Traceback" not in res.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_deck_with_the_option_only(tmp_path):
+    """Off, the deck has none of the load lines; on, both dumps at the interval's steps, in
+    the fresh and the resume deck."""
+    from tests.conftest import prepared_study
+
+    on = prepared_study(tmp_path, "on", 'preset = "smoke"\n[study]\nname = "on"\n[output]\n'
+                        "barrier_pressure = true\nbarrier_pressure_interval = 0.01\n")
+    off = prepared_study(tmp_path, "off", 'preset = "smoke"\n[study]\nname = "off"\n')
+    case = json.loads((on / "theta40_Sr4" / "case.json").read_text())
+    n = case["derived"]["barrier_pressure"]["steps"]
+    assert n == 2 * case["derived"]["steps"]["series"]
+    for deck in ("in.slitflow", "in.resume"):
+        text = (on / "theta40_Sr4" / deck).read_text()
+        assert f"dump barrier_load all local {n} post/barrier_contacts_*.dump" in text
+        assert f"dump barrier_mesh all mesh/vtk {n} post/barrier_*.vtk id area " \
+               "stresscomponents stress barrier" in text
+        assert "barrier_load" not in (off / "theta40_Sr4" / deck).read_text()
+    assert "barrier_pressure" not in json.loads(
+        (off / "theta40_Sr4" / "case.json").read_text())["derived"]

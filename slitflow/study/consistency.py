@@ -151,7 +151,19 @@ def _time_problems(study: dict) -> list[str]:
     if run["check_interval"] > run["end_time"]:
         problems.append(f"run.check_interval = {run['check_interval']}: must be <= run.end_time "
                         f"{run['end_time']} s")
-    return problems
+    return problems + _barrier_pressure_problems(run, out)
+
+
+def _barrier_pressure_problems(run: dict, out: dict) -> list[str]:
+    """The barrier-load interval only with the barrier-load output, and within the run."""
+    interval = out["barrier_pressure_interval"]
+    if interval > 0.0 and not out["barrier_pressure"]:
+        return [f"output.barrier_pressure_interval = {interval}: only with "
+                "output.barrier_pressure = true (else leave it 0)"]
+    if interval > run["end_time"]:
+        return [f"output.barrier_pressure_interval = {interval}: must be <= run.end_time "
+                f"{run['end_time']} s"]
+    return []
 
 
 def barrier_bed_problems(study: dict) -> list[str]:
