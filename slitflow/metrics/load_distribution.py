@@ -18,7 +18,8 @@ the frame's ``F_x`` exactly:
   ``0 <= z - z_b <= h``: hydrostatic (triangular), ``p = p_0 (1 - (z - z_b)/h)``, resultant at
   ``h/3``; uniform, resultant at ``h/2`` (e.g. Kwan 2012, GEO Report 270, for the triangular
   static and uniform dynamic load; Ng et al. 2021 for the resultant heights of granular impact).
-  The misfit is the relative L2 distance ``||p - p_model|| / ||p||`` over the solid area.
+  The misfit is the relative L2 distance ``||p - p_model|| / ||p||`` of the profile ``p(z)``,
+  each row weighted by its solid area.
 * Edge factor: the peak cell pressure within 1 D of an opening's edge over the panel's mean
   pressure, ``F_x`` over the solid area below ``h`` (flume and DEM studies of slit barriers
   report about 2 at the slit edges).
@@ -177,22 +178,21 @@ def _model_rows(grid: FaceGrid, h: float, bed: float, shape: str) -> np.ndarray:
 
 def shape_misfit(grid: FaceGrid, pmap: np.ndarray, h: float, shape: str,
                  bed: float = 0.0) -> float:
-    """Relative L2 misfit ``||p - m|| / ||p||`` over the solid area between the measured map
-    and ``shape`` (``"triangular"`` or ``"uniform"`` in z over the loaded height ``h``, constant
-    in y) carrying the same force; NaN without load or height."""
-    area = grid.area
-    p = np.where(grid.solid, np.nan_to_num(pmap), 0.0)
+    """Relative L2 misfit ``||p - m|| / ||p||`` of the profile ``p(z)`` (:func:`profile`),
+    each row weighted by its solid area, to ``shape`` (``"triangular"`` or ``"uniform"`` in z
+    over the loaded height ``h``) carrying the same force; NaN without load or height."""
+    area = grid.area.sum(axis=0)  # solid area of each row [m^2]
+    _, p = profile(grid, pmap)
+    p = np.where(area > 0, np.nan_to_num(p), 0.0)
     total = (p * area).sum()
     if not (h > 0.0) or total <= 0.0:
         return math.nan
     rows = _model_rows(grid, h, bed, shape)
-    unit = (area * rows[None, :]).sum()
+    unit = (area * rows).sum()
     if unit <= 0.0:
         return math.nan
-    model = np.broadcast_to(rows[None, :] * total / unit, p.shape)
-    num = ((p - model) ** 2 * area).sum()
-    den = (p**2 * area).sum()
-    return float(math.sqrt(num / den))
+    model = rows * total / unit
+    return float(math.sqrt(((p - model) ** 2 * area).sum() / (p**2 * area).sum()))
 
 
 def _near_edges(grid: FaceGrid, distance: float) -> np.ndarray:
