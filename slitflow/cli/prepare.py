@@ -33,8 +33,11 @@ def add_parser(sub) -> None:
 
 
 def _outlet(manifest: dict) -> str:
-    """A case's outlet in words: closed, its declared openings, or its slits' width."""
+    """A case's outlet in words: no barrier, closed, its declared openings, or its slits'
+    width."""
     b, c = Derived.of(manifest).barrier, manifest["case"]
+    if c.get("free_field"):
+        return "no barrier"
     if b.shut_openings or c["closed"]:
         return "closed"
     if b.openings:

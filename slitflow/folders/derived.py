@@ -184,6 +184,9 @@ class Derived:
     contacts : mapping or None
         What the deck dumps of the contacts (``output.contacts``: files and columns),
         ``None`` without contact output.
+    free_field : mapping or None
+        The free-field gauge of a barrier-less case (``lo``, ``hi``, ``length``, ``width``,
+        ``radius`` [m]), ``None`` for a barrier case.
 
     Notes
     -----
@@ -217,6 +220,7 @@ class Derived:
     grading: GradingRecord | None = None
     settle: Mapping | None = None
     contacts: Mapping | None = None
+    free_field: Mapping | None = None
     #: the keys the ``derived`` table held (what :meth:`missing` checks)
     present: frozenset = field(default=frozenset(), repr=False, compare=False)
 

@@ -32,6 +32,7 @@ from slitflow.prepare.context import (
     SETTLE_FILE,
     Grains,
     gauge_x,
+    is_free_field,
     render_context,
     typed_case,
 )
@@ -211,7 +212,8 @@ def build_case(case: dict) -> CaseFiles:
         "parameters": {k: v for k, v in case.items() if k != "case"},
         "case": case["case"],
         "derived": _derived(case, c, dt, dt_how, ctx, barrier, grains, bed, plan),
-        "files": dict(FILES, deck=DECK, resume_deck=RESUME_DECK),
+        "files": {k: v for k, v in dict(FILES, deck=DECK, resume_deck=RESUME_DECK).items()
+                  if k != "barrier" or FILES["barrier"] in cf.files},
         "hashes": hashes,
     }
     if plan is not None:
@@ -224,9 +226,11 @@ def build_case(case: dict) -> CaseFiles:
 
 
 def _mesh_files(cf: CaseFiles, c: Case, barrier: Barrier) -> None:
-    """The barrier, the counting plane and (with a sink) the deleting plane, as STL."""
+    """The barrier (none for a barrier-less case), the counting plane and (with a sink) the
+    deleting plane, as STL."""
     g = c.geometry
-    cf.files[FILES["barrier"]] = _stl_bytes(*barrier_surface(c, barrier))
+    if not is_free_field(c):
+        cf.files[FILES["barrier"]] = _stl_bytes(*barrier_surface(c, barrier))
     cf.files[FILES["gauge"]] = _stl_bytes(*plane_mesh(gauge_x(c), g.width, g.height))
     if c.run.delete_distance > 0:
         sink_x = gauge_x(c) + c.run.delete_distance
@@ -275,6 +279,9 @@ def _derived(case: dict, c: Case, dt: float, dt_how: str, ctx: dict, barrier: Ba
         "released_mass": c.particles.count * settings.derived["mass"],
         "grain_mass": settings.derived["mass"],
     }
+    if ctx["free_field"] is not None:  # no barrier: barrier is where it would stand
+        derived["free_field"] = {k: ctx["free_field"][k] for k in ("lo", "hi", "length",
+                                                                   "width", "radius")}
     if ctx["contacts"] is not None:  # output.contacts: what the deck dumps, column by column
         derived["contacts"] = ctx["contacts"]
     if bed is not None:  # not released mass: frozen, left out of every count

@@ -26,7 +26,9 @@ from slitflow.study import grading
 from slitflow.study.derive import (
     APPROACH_GAUGE_HALF_LENGTH_D,
     APPROACH_GAUGE_UPSTREAM_D,
+    FREE_FIELD_GAUGE_MARGIN_D,
     contact_input,
+    free_field_window,
     steps,
 )
 from slitflow.study.typed import Case
@@ -96,6 +98,27 @@ def _approach_section(case: dict, c: Case) -> dict:
     xg = c.geometry.barrier_x - APPROACH_GAUGE_UPSTREAM_D * d
     half = APPROACH_GAUGE_HALF_LENGTH_D * d
     return {"lo": xg - half, "hi": xg + half, "radius": 0.5 * d}
+
+
+def is_free_field(c: Case) -> bool:
+    """True for a barrier-less case (``barrier.kind = "none"``): its deck loads no barrier."""
+    return c.barrier.kind == "none"
+
+
+def _free_field_section(case: dict, c: Case, bed: dict | None) -> dict | None:
+    """The free-field gauge of a barrier-less case (None for a barrier case, whose deck has
+    none): the window :func:`slitflow.study.derive.free_field_window` around the barrier's
+    position over the channel's width, the grain radius added to the top grain's centre (D50
+    for a distribution), the floor the depth of the solid fraction is measured from (a rough
+    bed's top) and the grain density that turns the window's grain mass into volume."""
+    if not is_free_field(c):
+        return None
+    g = c.geometry
+    d = grading.reference_diameter(case["particles"])
+    lo, hi = free_field_window(g.barrier_x, g.barrier_thickness, d)
+    length = g.barrier_thickness + 2.0 * FREE_FIELD_GAUGE_MARGIN_D * d  # hi - lo, unrounded
+    return {"lo": lo, "hi": hi, "length": length, "width": g.width, "radius": 0.5 * d,
+            "lift": 0.0 if bed is None else bed["lift"], "density": c.particles.density}
 
 
 def _settle_section(case: dict, c: Case, plan: dict | None, dt: float,
@@ -181,6 +204,7 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
         "walls": {"lid": g.lid, "length": g.length, "width": g.width, "height": g.height},
         "barrier": {"reference_point": list(barrier.reference_point())},
         "barrier_text": deck.trusted(barrier_text(barrier).replace(",", "")),
+        "free_field": _free_field_section(case, c, bed),
         "gauge": {"x": gauge_x(c)},
         "sink": ({"distance": run.delete_distance} if run.delete_distance > 0 else None),
         # grains deleted by the sink count as "lost" for LIGGGHTS; without a lid grains may

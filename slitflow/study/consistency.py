@@ -60,7 +60,15 @@ def consistency_problems(study: dict) -> list[str]:
     if problems:
         return problems
     return (_packing_problems(study, D) + barrier_bed_problems(study) + _slit_problems(study)
-            + _time_problems(study))
+            + _time_problems(study) + _free_field_problems(study))
+
+
+def _free_field_problems(study: dict) -> list[str]:
+    """A free-field companion removes the barrier, so the study must have one to remove."""
+    if study["sweep"].get("free_field") and study["barrier"].get("kind") == "none":
+        return ["sweep.free_field = true: barrier.kind = 'none' has no barrier to remove; "
+                "set barrier.kind = 'rigid' or sweep.free_field = false"]
+    return []
 
 
 def _outlet_problems(sw: dict) -> list[str]:

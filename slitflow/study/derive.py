@@ -28,6 +28,21 @@ from slitflow.study import grading
 APPROACH_GAUGE_UPSTREAM_D = 10.0
 APPROACH_GAUGE_HALF_LENGTH_D = 2.0
 
+#: The free-field gauge of a barrier-less case (``barrier.kind = "none"``), in grain diameters D:
+#: the x-extent of the barrier that is not there (its upstream face to its downstream face)
+#: widened by ``FREE_FIELD_GAUGE_MARGIN_D`` on either side, because a thin plate has no extent
+#: to count grains in. 2 D a side makes the window 4 D long at a thin plate, the approach
+#: gauge's length, long enough to hold a few grains in every y column of a dense flow and short
+#: enough that a surge's depth changes little across it.
+FREE_FIELD_GAUGE_MARGIN_D = 2.0
+
+
+def free_field_window(barrier_x: float, thickness: float, diameter: float) -> tuple[float, float]:
+    """(x_lo, x_hi) [m] of the free-field gauge: the barrier's x-extent
+    ``[barrier_x, barrier_x + thickness]`` widened by :data:`FREE_FIELD_GAUGE_MARGIN_D` D."""
+    margin = FREE_FIELD_GAUGE_MARGIN_D * diameter
+    return barrier_x - margin, barrier_x + thickness + margin
+
 
 def slit_widths(study: dict) -> list[float]:
     """Outlet widths S [m] of the sweep, whichever unit the file used. A barrier given by its

@@ -121,6 +121,13 @@ FIELDS: tuple[Field, ...] = (
       "triangle crosses an opening. The closed reference is the same mesh with its openings "
       "shut (a lid over each in the plane of its upstream face).",
       optional=True),
+    F("barrier.kind", "str", "rigid", "-",
+      "rigid: the barrier described above stands at geometry.barrier_x. none: no barrier, "
+      "the flow passes freely over the whole channel (the free-field flow): the deck has no "
+      "barrier mesh, keeps the counting gauge and the sink, and records the free-field gauge "
+      "around geometry.barrier_x in the series (docs/metrics.md); the sweep's outlet widths "
+      "and closed reference then give one case per slope, contact setting, sweep.fields "
+      "point and replicate, id theta<slope>_free.", choices=("rigid", "none")),
     # ---- particles -------------------------------------------------------------------------
     F("particles.count", "int", 7640, "-", "Number of monodisperse spheres released.",
       lo=1, hi=10_000_000),
@@ -231,6 +238,12 @@ FIELDS: tuple[Field, ...] = (
       "contact.model).", choices=("hooke", "hertz"), optional=True),
     F("sweep.closed_reference", "bool", True, "-",
       "Add a closed-barrier (S = 0) case per slope and contact setting, for F/F0."),
+    F("sweep.free_field", "bool", False, "-",
+      "Add a barrier-less companion (barrier.kind = 'none', id theta<slope>_free) per "
+      "distinct flow: every case with the same inputs but the barrier (slope, contact "
+      "setting, the sweep.fields point without its barrier.* fields, replicate) shares one. "
+      "The report pairs each barrier case with it for the impact coefficients of the "
+      "undisturbed flow at the barrier's position (alpha_ff, kappa_ff; docs/metrics.md)."),
     F("sweep.replicates", "int", 1, "-", "Repeat each case with packing seeds seed, seed+1, ...",
       lo=1, hi=1000),
     F("sweep.seeds", "ints", None, "-", "Explicit packing seeds of the replicates (overrides "

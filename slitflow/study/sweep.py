@@ -7,6 +7,12 @@ scripts parse them and the folders are named after them. A closed-barrier refere
 per slope, contact setting and ``sweep.fields`` point unless ``sweep.closed_reference =
 false``: the report needs it for F/F0. The ``sweep.fields`` points (:mod:`slitflow.study.axes`)
 multiply the classic axes; a study without them expands exactly as before.
+
+With ``sweep.free_field = true`` each distinct flow -- the cases that differ only in the barrier
+(its outlet width, closed or open, the ``barrier.*`` fields a point sweeps) -- also gets one
+barrier-less companion, ``theta30_free`` (``barrier.kind = "none"``), whose deck records the
+undisturbed flow at the barrier's position; a study with ``barrier.kind = "none"`` has only
+those cases.
 """
 
 from __future__ import annotations
@@ -27,6 +33,16 @@ def is_case_id(value) -> bool:
     never be a path."""
     return isinstance(value, str) and CASE_ID.fullmatch(value) is not None \
         and ".." not in value
+
+
+#: The outlet-width slot of a barrier-less (free-field) case in the sweep.
+FREE = "free"
+
+
+def _flow_axes(axes, free: bool):
+    """The axes that make a case's flow: all of them, but a free-field case has no barrier,
+    so the ``barrier.*`` axes do not tell its companions apart."""
+    return [a for a in axes if not (free and a.field.startswith("barrier."))]
 
 
 def _g(x: float) -> str:
@@ -82,46 +98,81 @@ def expand(study: dict) -> list[dict[str, Any]]:
             sw["slopes"], models, rollings, sweep_points(study)):
         at_point = apply_point(study, point)
         r = 0.5 * grading.reference_diameter(at_point["particles"])
-        widths: list[float | None] = list(slit_widths(at_point))
-        if sw["closed_reference"]:
-            widths = [None, *widths]
-        for width, (rep, seed) in itertools.product(widths, enumerate(seed_list, start=1)):
+        for width, (rep, seed) in itertools.product(_widths(at_point),
+                                                    enumerate(seed_list, start=1)):
+            free = width == FREE
+            flow = _flow_axes(axes, free)
             case_id = _case_id(slope, width, r, in_metres, declared,
                                model if len(models) > 1 else None,
                                rolling if len(rollings) > 1 else None,
-                               [a.token(point[a.field]) for a in axes],
+                               [a.token(point[a.field]) for a in flow],
                                rep if len(seed_list) > 1 else None)
-            key = (slope, model, rolling, width, seed, tuple(point.values()))
+            key = (slope, model, rolling, width, seed,
+                   tuple(point[a.field] for a in flow) if free else tuple(point.values()))
             if case_id in seen and seen[case_id] != key:
                 raise StudyError([f"sweep: two cases would share the id {case_id!r}; make the "
                                   f"outlet widths or slopes differ by more than 4 digits"])
+            if free and case_id in seen:
+                continue  # this flow's companion, built at an earlier barrier.* point
             seen[case_id] = key
-            case = copy.deepcopy(at_point)
-            case["contact"]["model"] = model
-            case["contact"]["rolling"] = rolling
-            case["case"] = {
-                "id": case_id,
-                "slope": slope,
-                "slit_width": 0.0 if width is None else width,
-                "slit_over_r": 0.0 if width is None else width / r,
-                "closed": width is None,
-                "replicate": rep,
-                "seed": seed,
-                "model": model,
-                "rolling": rolling,
-            }
-            if axes:
-                case["case"]["axes"] = {a.name: point[a.field] for a in axes}
-            cases.append(case)
+            cases.append(_case(at_point, case_id, slope, width, r, rep, seed, model, rolling,
+                               {a.name: point[a.field] for a in flow}))
     return cases
 
 
-def _case_id(slope: float, width: float | None, r: float, in_metres: bool, declared: bool,
+def _widths(at_point: dict) -> list:
+    """The outlet-width slots of one sweep point: None for the closed reference, a width S
+    [m], or :data:`FREE` for the barrier-less case (the only one when ``barrier.kind`` is
+    ``none``)."""
+    if at_point["barrier"].get("kind") == "none":
+        return [FREE]
+    sw = at_point["sweep"]
+    widths: list = list(slit_widths(at_point))
+    if sw["closed_reference"]:
+        widths = [None, *widths]
+    if sw.get("free_field"):
+        widths.append(FREE)
+    return widths
+
+
+def _case(at_point: dict, case_id: str, slope: float, width, r: float, rep: int, seed: int,
+          model: str, rolling: str, axes: dict) -> dict[str, Any]:
+    """One case: the point's sections with its contact setting and the ``case`` section; a
+    free-field case has ``barrier.kind = "none"``, S = 0, is not closed and says
+    ``free_field``."""
+    free = width == FREE
+    case = copy.deepcopy(at_point)
+    case["contact"]["model"] = model
+    case["contact"]["rolling"] = rolling
+    if free:
+        case["barrier"]["kind"] = "none"
+    shut = width is None or free
+    case["case"] = {
+        "id": case_id,
+        "slope": slope,
+        "slit_width": 0.0 if shut else width,
+        "slit_over_r": 0.0 if shut else width / r,
+        "closed": width is None,
+        "replicate": rep,
+        "seed": seed,
+        "model": model,
+        "rolling": rolling,
+    }
+    if free:
+        case["case"]["free_field"] = True
+    if axes:
+        case["case"]["axes"] = axes
+    return case
+
+
+def _case_id(slope: float, width: float | str | None, r: float, in_metres: bool, declared: bool,
              model: str | None, rolling: str | None, tokens: list[str], rep: int | None) -> str:
     """``theta40_Sr5[_hertz][_epsd][_friction0.4...][_rep2]``; parts of unswept axes left out.
     A barrier given by its openings (``declared``) has one outlet: ``theta40_open``."""
     parts = [f"theta{_g(slope)}"]
-    if width is None:
+    if width == FREE:
+        parts.append(FREE)
+    elif width is None:
         parts.append("closed")
     elif declared:
         parts.append("open")

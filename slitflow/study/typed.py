@@ -80,6 +80,8 @@ class CaseSection:
     #: the ``sweep.fields`` values of this case by axis name (``{"friction": 0.4}``), as
     #: ``((name, value), ...)``; empty when the study sweeps no field
     axes: tuple[tuple[str, Any], ...] = ()
+    #: a barrier-less companion of the study's barrier cases (``sweep.free_field``)
+    free_field: bool = False
 
 
 def _freeze(value: Any) -> Any:
@@ -225,4 +227,6 @@ class Case(Study):
         out["case"] = _as_dict(self.case, "case")
         if not out["case"]["axes"]:
             del out["case"]["axes"]  # a study without sweep.fields: the case section of before
+        if not out["case"]["free_field"]:
+            del out["case"]["free_field"]  # a barrier case: the case section of before
         return out
