@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from slitflow.folders import Derived
-from slitflow.metrics import core, design
+from slitflow.metrics import core, design, free_field
 from slitflow.metrics.classes import class_rows
 from slitflow.metrics.config import DEFAULT, MetricsConfig
 from slitflow.metrics.openings import opening_columns, opening_rows, openings_of
@@ -38,7 +38,7 @@ COLUMNS = [
     "F_over_F0", "F_over_Fst", "F_st_N", "F0_N", "t_lag", "t_lag_ma", "jammed", "t_clog",
     "passed_mass", "retained_mass", "released_mass", "mass_balance_error", "approach_depth",
     "approach_velocity", "front_velocity", "froude", "approach_source",
-    *design.COLUMNS,
+    *design.COLUMNS, *free_field.COLUMNS,
     "n_frames", "flags",
 ]
 
@@ -85,7 +85,8 @@ def blank_row(case_id: str, entry: dict | None = None) -> dict:
     row.update({k: (entry or {}).get(k) for k in ("slope", "slit_width", "slit_over_r",
                                                    "closed", "replicate", "seed", "model",
                                                    "rolling")})
-    row.update(case=case_id, state="missing", reason=None, flags="", approach_source="")
+    row.update(case=case_id, state="missing", reason=None, flags="", approach_source="",
+               free_field=bool((entry or {}).get("free_field")))
     return row
 
 
@@ -202,6 +203,10 @@ def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResu
         if t.passed is None:
             flags.append("no passed_particles.txt: passed mass per opening is 0")
     per_class = class_rows(cj, t.passed, t.final)
+    if free_field.is_companion(cj):  # no barrier: its own row reports the free-field flow
+        depth = above_bed(s["ff_depth"], cj) if "ff_depth" in s else None
+        flags += free_field.companion_columns(row, s, cj, depth)
+        arch = None
     row["flags"] = "; ".join(flags)
     if curves is not None:
         s = s.assign(**{f"passed_mass_o{k + 1}": curve for k, curve in enumerate(curves)})
@@ -217,6 +222,7 @@ def _case_columns(t: CaseTables, cj: dict) -> dict:
                **barrier_layout(cj), closed=bool(c["closed"]),
                replicate=c.get("replicate", 1), seed=c.get("seed"),
                model=c.get("model"), rolling=c.get("rolling"),
+               free_field=bool(c.get("free_field")),
                released_mass=Derived.of(cj).released_mass, state=t.state, reason=t.reason)
     d50, d_max = reference_sizes(cj)
     row.update(S_over_D50=float(c["slit_width"]) / d50, S_over_Dmax=float(c["slit_width"]) / d_max)

@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from slitflow.folders import StudyFolder, load_manifest
-from slitflow.metrics import core
+from slitflow.metrics import core, free_field
 from slitflow.metrics.case import (
     COLUMNS,
     CaseResult,
@@ -139,6 +139,7 @@ def compute_study(study_dir: str | Path, cfg: MetricsConfig = DEFAULT,
     df = pd.DataFrame(rows, columns=columns + list(dict.fromkeys(extra)))
     fill_f0(df)
     share_arrival(df, results, cfg)
+    free_field.pair_free_field(df)
     return df, results
 
 
@@ -168,6 +169,8 @@ def fill_f0(df: pd.DataFrame, reference: pd.DataFrame | None = None) -> list[str
         return closed[same]
 
     for i, r in df.iterrows():
+        if r.get("free_field") is True:
+            continue  # a barrier-less companion has no F0
         same = matching(own, r)
         if same.empty:
             same = matching(other, r)
@@ -228,7 +231,10 @@ def replicate_summary(df: pd.DataFrame, cfg: MetricsConfig = DEFAULT) -> pd.Data
     >>> len(summary), int(summary["n"].max())
     (50, 1)
     """
-    done = _with_layout(df[df["state"] == "done"].copy())
+    done = df[df["state"] == "done"]
+    if "free_field" in done:  # a barrier-less companion is no replicate of a barrier case
+        done = done[~done["free_field"].fillna(False).astype(bool)]
+    done = _with_layout(done.copy())
     if done.empty:
         return pd.DataFrame()
     done["slit_over_r"] = done["slit_over_r"].astype(float).round(6)
