@@ -205,6 +205,7 @@ def metrics_from_tables(t: CaseTables, cfg: MetricsConfig = DEFAULT) -> CaseResu
     per_class = class_rows(cj, t.passed, t.final)
     if free_field.is_companion(cj):  # no barrier: its own row reports the free-field flow
         depth = above_bed(s["ff_depth"], cj) if "ff_depth" in s else None
+        flags[:] = [f for f in flags if not f.startswith("design:")]  # no barrier to design
         flags += free_field.companion_columns(row, s, cj, depth)
         arch = None
     row["flags"] = "; ".join(flags)

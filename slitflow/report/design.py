@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from slitflow.metrics import clogging, design
+from slitflow.metrics import clogging, design, free_field
 from slitflow.metrics.config import MetricsConfig
 from slitflow.report.tables import (
     ANGLE,
@@ -29,7 +29,7 @@ from slitflow.report.tables import (
 CASE_COLUMNS = ["source", "case", "seed", "slope", "slit_over_r", "S_over_D", "closed", "state",
                 "jammed", "t_clog", "t_end", "pct_not_retained", "arch_height_over_Hbar",
                 "froude", "approach_velocity", "approach_depth", "F_max_N", "F_st_N",
-                *design.COLUMNS]
+                *design.COLUMNS, *free_field.COLUMNS]
 
 
 #: Per-slope columns of design.csv (level "slope"), present whether or not a fit succeeded.

@@ -161,6 +161,35 @@ def fig_alpha_froude(cases: pd.DataFrame, out: Path) -> list[Path]:
     return _save(fig, out, "design_alpha_vs_froude")
 
 
+def fig_alpha_froude_free_field(cases: pd.DataFrame, out: Path) -> list[Path]:
+    """alpha vs Fr of both readings of each barrier case with a free-field companion: the
+    approach gauge's (alpha, Fr*; open markers) and the undisturbed flow's at the barrier's
+    position (alpha_ff, Fr_ff; filled), joined by a line, one colour per slope, over Hübl's
+    curve (:mod:`slitflow.metrics.free_field`)."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    d = cases.dropna(subset=["alpha_ff", "ff_froude"])
+    for i, (slope, g) in enumerate(d.groupby("slope", sort=True)):
+        c = f"C{i}"
+        for _, r in g.iterrows():
+            ax.plot([r["design_froude"], r["ff_froude"]], [r["alpha"], r["alpha_ff"]], "-",
+                    color=c, lw=0.6, alpha=0.5)
+        ax.plot(g["design_froude"], g["alpha"], "o", mfc="none", color=c,
+                label=f"θ = {slope:g}°, approach gauge")
+        ax.plot(g["ff_froude"], g["alpha_ff"], "o", color=c,
+                label=f"θ = {slope:g}°, free field at the barrier")
+    fr = pd.concat([d["design_froude"], d["ff_froude"]]).dropna().to_numpy(float)
+    lo, hi = (min(0.5, fr.min() * 0.8), max(6.0, fr.max() * 1.2)) if len(fr) else (0.5, 6.0)
+    grid = np.linspace(lo, hi, 100)
+    ax.plot(grid, alpha_hubl(grid), "k--", lw=1, label="Hübl et al. 2009: α = 5 Fr^-0.4")
+    ax.set_xlim(lo, hi)
+    ax.set_yscale("log")
+    ax.set_xlabel("Fr [-] (open: approach gauge Fr*; filled: free field Fr_ff)")
+    ax.set_ylabel(r"$\alpha$, $\alpha_{ff}$ [-]")
+    ax.grid(alpha=0.3, which="both")
+    _legend(ax, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2)
+    return _save(fig, out, "design_alpha_vs_froude_free_field")
+
+
 def fig_energy(cases: pd.DataFrame, out: Path) -> list[Path]:
     """E_pass / E_app and E_pass / KE_peak vs S/D per slope (open barriers)."""
     d = cases[~cases["closed"].astype(bool)]
@@ -214,10 +243,16 @@ def design_figures(metrics: pd.DataFrame, design: DesignTables, confidence: floa
                    out: Path) -> dict[str, list[Path]]:
     """Every design figure of ``metrics`` and its :func:`~slitflow.report.design.design_table`;
     {title: [png, svg]} in report order."""
-    return {
+    figures = {
         "Design chart: P(clog) vs S/D (Wilson intervals, logistic fits)":
             fig_design_chart(metrics, design.models, confidence, out),
         "Hydrodynamic coefficient α vs Froude number": fig_alpha_froude(design.cases, out),
+    }
+    if "alpha_ff" in design.cases and design.cases["alpha_ff"].notna().any():
+        figures["α vs Fr: approach gauge and free field at the barrier"] = \
+            fig_alpha_froude_free_field(design.cases, out)
+    figures.update({
         "Energy through the slit vs S/D": fig_energy(design.cases, out),
         "Time to clog (Kaplan-Meier, censored at the end time)": fig_survival(metrics, out),
-    }
+    })
+    return figures
