@@ -32,7 +32,10 @@ end_time = 20.0          # s
 The sweep is the Cartesian product of `slopes` x outlet widths x `model` x `rolling` x
 replicates; a closed-barrier case per slope and contact setting is added unless
 `closed_reference = false`. Case ids read `theta30_Sr5`, `theta30_closed`, with `_epsd`,
-`_hertz`, `_rep2` appended where that field is swept.
+`_hertz`, `_rep2` appended where that field is swept. With `free_field = true` each distinct
+flow (the cases that differ only in the barrier) also gets a barrier-less companion,
+`theta30_free` (`barrier.kind = "none"`), for the impact coefficients of the undisturbed flow
+(`docs/metrics.md`, "Free field").
 
 Any other scalar field can be swept too, by its dotted name in `[sweep.fields]`:
 
