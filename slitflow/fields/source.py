@@ -106,7 +106,9 @@ class Source:
         """The box of the walls (the lid's height when there is one) less the barrier."""
         g = self.params.geometry
         hi = np.array([g.length, g.width, g.height if g.lid else self.box[2, 1]], dtype=float)
-        bar = barrier_from_case(Derived.of(self.case_json).barrier, g.height)
+        d = Derived.of(self.case_json)
+        # a barrier-less companion (derived.free_field) has nothing to mirror or hide behind
+        bar = None if d.free_field is not None else barrier_from_case(d.barrier, g.height)
         return Domain(np.zeros(3), hi, bar)
 
     def grains(self, ref: FrameRef) -> Grains:

@@ -83,7 +83,9 @@ def case_scene(cj: dict, stl: Path | None = None) -> CaseScene:
         slope=float(c["slope"]), slit_over_r=float(c.get("slit_over_r") or 0.0),
         closed=bool(c.get("closed")), timestep=float(d.timestep), n_types=grain_types(cj))
     b = d.barrier
-    if stl is not None and stl.is_file():
+    if d.free_field is not None:  # a barrier-less companion: nothing stands at barrier_x
+        scene.notes.append("no barrier: the free-field companion")
+    elif stl is not None and stl.is_file():
         scene.barrier_points, scene.barrier_triangles = _read_stl(stl)
     elif b.mesh:
         scene.notes.append(f"barrier not drawn: the user's mesh {Path(b.mesh).name} is not "
