@@ -188,3 +188,53 @@ def test_report_pairs_the_barrier_case_with_its_companion(ff_ran, tmp_path):
     assert slit["alpha_ff"] == pytest.approx(slit["F_max_N"] / ff["ff_flux_N"])
     assert slit["ff_time"] == ff["ff_time"]
     assert list(replicate_summary(df)["slit_over_r"]) == [pytest.approx(4.0)]
+
+
+#: A barrier-less study: a block 30 D long and 3 D high on a short channel, whose body passes
+#: the free-field gauge for about a second.
+LONG_BLOCK = """
+[study]
+name = "long"
+[geometry]
+length = 6.0
+width = 0.5
+height = 0.6
+block_length = 3.0
+block_width = 0.5
+block_height = 0.3
+block_front = 3.2
+barrier_x = 4.4
+gauge_offset = 0.3
+[particles]
+count = 450
+[barrier]
+kind = "none"
+[sweep]
+slopes = [35.0]
+[run]
+end_time = 2.0
+halt_time = 0.0
+check_interval = 0.1
+delete_distance = 0.5
+[output]
+dump_interval = 0.5
+series_interval = 0.01
+thermo_interval = 0.1
+restart_interval = 1.0
+"""
+
+
+def test_long_block_passes_the_free_field_gauge_at_a_plateau_depth(has_liggghts, tmp_path):
+    study = prepared_study(tmp_path, "long", LONG_BLOCK)
+    assert [p.name for p in study.iterdir() if p.is_dir()] == ["theta35_free"]
+    liggghts.run("in.slitflow", study / "theta35_free", output="out.txt", timeout=300)
+    s = read_series(study / "theta35_free" / "post" / "series.txt")
+    n, h = s["ff_count"].to_numpy(float), s["ff_depth"].to_numpy(float)
+    body = n >= 0.7 * n.max()  # the block's body in the window, not its front or tail
+    t = s["time"].to_numpy(float)[body]
+    assert t.max() - t.min() > 0.5
+    # the body's depth is steady to a few per cent (max z + r of single grains: not smoother)
+    assert np.std(h[body]) / np.mean(h[body]) < 0.05
+    assert 0.5 * 0.3 < np.median(h[body]) < 1.5 * 0.3  # of the order of the block's height
+    phi = s["ff_phi"].to_numpy(float)[body]
+    assert ((phi > 0.1) & (phi < 0.74)).all()

@@ -126,10 +126,10 @@ def _packing_problems(study: dict, D: float) -> list[str]:
 
 def _slit_problems(study: dict) -> list[str]:
     """Slits of every swept width apart from each other and narrower, together, than the
-    channel (the first width that fails is named)."""
+    channel (the first width that fails is named); a barrier-less study has none."""
     g, b = study["geometry"], study["barrier"]
     n_slits = b["slit_count"]
-    widths = [] if b["openings"] else slit_widths(study)
+    widths = [] if b["openings"] or b.get("kind") == "none" else slit_widths(study)
     for s in widths:
         total = n_slits * s
         if n_slits > 1 and b["slit_spacing"] < s:
