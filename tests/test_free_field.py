@@ -238,3 +238,26 @@ def test_long_block_passes_the_free_field_gauge_at_a_plateau_depth(has_liggghts,
     assert 0.5 * 0.3 < np.median(h[body]) < 1.5 * 0.3  # of the order of the block's height
     phi = s["ff_phi"].to_numpy(float)[body]
     assert ((phi > 0.1) & (phi < 0.74)).all()
+
+
+def test_companion_resumes_from_a_restart_with_its_free_field_gauge(ff_ran, tmp_path):
+    case = tmp_path / "theta40_free"
+    shutil.copytree(ff_ran / "theta40_free", case)
+    before = read_series(case / "post" / "series.txt")
+    restart = sorted((case / "restart").glob("restart_*.bin"))[0]
+    step = int(restart.stem.split("_")[1])
+    series = case / "post" / "series.txt"
+    kept = [ln for ln in series.read_text().splitlines(keepends=True)
+            if ln.startswith("#") or not ln[0].isdigit() or int(ln.split()[0]) <= step]
+    series.write_text("".join(kept))
+    liggghts.run("in.resume", case, output="resume.txt", timeout=300,
+                 variables={"restart_file": f"restart/{restart.name}", "passed_mass0": "0",
+                            "passed_count0": "0", "quiet0": "0"})
+    after = read_series(series)
+    assert {"ff_count", "ff_phi"} <= set(after.columns) and (after["fx"] == 0).all()
+    assert after["step"].iloc[-1] == before["step"].iloc[-1]
+    resumed = after[after["step"] > step].set_index("step")
+    ref = before.set_index("step").loc[resumed.index]
+    assert (resumed["ff_count"] > 0).any()
+    # the grains at the restart step carry on: the same count in the window, row by row
+    assert np.allclose(resumed["ff_count"].iloc[:10], ref["ff_count"].iloc[:10])
