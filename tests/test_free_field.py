@@ -14,7 +14,7 @@ import pytest
 from slitflow import liggghts
 from slitflow.io.series import read_series
 from slitflow.metrics import free_field
-from slitflow.metrics.study import compute_study, replicate_summary
+from slitflow.metrics.study import compute_study, fill_f0, replicate_summary
 from slitflow.physics import GRAVITY
 from slitflow.study import expand
 from slitflow.study.derive import FREE_FIELD_GAUGE_MARGIN_D
@@ -121,6 +121,18 @@ def test_pairing_ignores_barrier_axes_but_not_the_others():
     assert free_field.pair_free_field(df) == ["theta30_Sr4"]
     df = _pair().assign(**{"contact.friction": [0.4, 0.5, 0.4]})
     assert free_field.pair_free_field(df) == []
+
+
+def test_companion_takes_no_f0_and_no_replicate_group():
+    row = dict(slope=30.0, model="hooke", rolling="cdt", replicate=1, seed=1, state="done",
+               slit_count=1, slit_spacing=0.0, F0_N=math.nan, F_over_F0=math.nan)
+    df = pd.DataFrame([dict(row, case="theta30_closed", closed=True, slit_over_r=0.0,
+                            F_max_N=10.0, free_field=False, jammed=math.nan),
+                       dict(row, case="theta30_free", closed=False, slit_over_r=math.nan,
+                            F_max_N=math.nan, free_field=True, jammed=math.nan)])
+    fill_f0(df)
+    assert df["F0_N"].tolist()[0] == 10.0 and math.isnan(df["F0_N"].tolist()[1])
+    assert replicate_summary(df)["closed"].tolist() == [True]
 
 
 def test_free_field_flow_takes_the_row_of_peak_momentum_flux():

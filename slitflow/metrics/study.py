@@ -169,7 +169,7 @@ def fill_f0(df: pd.DataFrame, reference: pd.DataFrame | None = None) -> list[str
         return closed[same]
 
     for i, r in df.iterrows():
-        if r.get("free_field") is True:
+        if isinstance(r.get("free_field"), (bool, np.bool_)) and r["free_field"]:
             continue  # a barrier-less companion has no F0
         same = matching(own, r)
         if same.empty:
