@@ -127,6 +127,12 @@ def companion_columns(row: dict, series: pd.DataFrame | None, cj: dict, depth) -
     return [f"free field: {flow.flag}"] if flow.flag else []
 
 
+def companion_mask(column: pd.Series) -> pd.Series:
+    """Which rows of a ``free_field`` column are companions: True as a bool, a numpy bool or
+    the text a CSV read back holds; NaN (a row from before the column existed) is not."""
+    return column.astype(object).map(lambda v: str(v) == "True").astype(bool)
+
+
 def flow_keys(df: pd.DataFrame) -> list[str]:
     """The columns that make a flow: slope, contact setting, seed and the swept fields but the
     barrier's (``barrier.*``), which the companion does not have."""
@@ -152,7 +158,7 @@ def pair_free_field(df: pd.DataFrame) -> list[str]:
     for c in COLUMNS:
         if c not in df:
             df[c] = False if c == "free_field" else math.nan
-    df["free_field"] = df["free_field"].fillna(False).astype(bool)
+    df["free_field"] = companion_mask(df["free_field"])
     df["companion"] = df["companion"].astype(object)
     keys = flow_keys(df)
     done = df[(df["state"] == "done") & df["free_field"]]

@@ -233,7 +233,7 @@ def replicate_summary(df: pd.DataFrame, cfg: MetricsConfig = DEFAULT) -> pd.Data
     """
     done = df[df["state"] == "done"]
     if "free_field" in done:  # a barrier-less companion is no replicate of a barrier case
-        done = done[~done["free_field"].fillna(False).astype(bool)]
+        done = done[~free_field.companion_mask(done["free_field"])]
     done = _with_layout(done.copy())
     if done.empty:
         return pd.DataFrame()
