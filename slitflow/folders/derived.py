@@ -187,6 +187,9 @@ class Derived:
     barrier_pressure : mapping or None
         What the deck dumps of the load on the barrier (``output.barrier_pressure``: files,
         interval in steps, columns), ``None`` without it.
+    free_field : mapping or None
+        The free-field gauge of a barrier-less case (``lo``, ``hi``, ``length``, ``width``,
+        ``radius`` [m]), ``None`` for a barrier case.
 
     Notes
     -----
@@ -221,6 +224,7 @@ class Derived:
     settle: Mapping | None = None
     contacts: Mapping | None = None
     barrier_pressure: Mapping | None = None
+    free_field: Mapping | None = None
     #: the keys the ``derived`` table held (what :meth:`missing` checks)
     present: frozenset = field(default=frozenset(), repr=False, compare=False)
 

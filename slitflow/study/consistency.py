@@ -60,7 +60,15 @@ def consistency_problems(study: dict) -> list[str]:
     if problems:
         return problems
     return (_packing_problems(study, D) + barrier_bed_problems(study) + _slit_problems(study)
-            + _time_problems(study))
+            + _time_problems(study) + _free_field_problems(study))
+
+
+def _free_field_problems(study: dict) -> list[str]:
+    """A free-field companion removes the barrier, so the study must have one to remove."""
+    if study["sweep"].get("free_field") and study["barrier"].get("kind") == "none":
+        return ["sweep.free_field = true: barrier.kind = 'none' has no barrier to remove; "
+                "set barrier.kind = 'rigid' or sweep.free_field = false"]
+    return []
 
 
 def _outlet_problems(sw: dict) -> list[str]:
@@ -118,10 +126,10 @@ def _packing_problems(study: dict, D: float) -> list[str]:
 
 def _slit_problems(study: dict) -> list[str]:
     """Slits of every swept width apart from each other and narrower, together, than the
-    channel (the first width that fails is named)."""
+    channel (the first width that fails is named); a barrier-less study has none."""
     g, b = study["geometry"], study["barrier"]
     n_slits = b["slit_count"]
-    widths = [] if b["openings"] else slit_widths(study)
+    widths = [] if b["openings"] or b.get("kind") == "none" else slit_widths(study)
     for s in widths:
         total = n_slits * s
         if n_slits > 1 and b["slit_spacing"] < s:
