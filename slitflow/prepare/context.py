@@ -217,8 +217,10 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
                                              lift=bed["lift"], dump=BED_DUMP),
         "grains": "all" if bed is None else "flow",
         "contacts": contact_section(out.contacts, g.length, g.width, g.height, g.lid),
-        "barrier_pressure": pressure_section(out.barrier_pressure, interval_steps(
-            out.barrier_pressure_interval, steps(out.dump_interval, dt), out.series_interval,
-            steps(out.series_interval, dt), lambda s: steps(s, dt))),
+        # a barrier-less companion has no barrier to take the load
+        "barrier_pressure": pressure_section(out.barrier_pressure and not is_free_field(c),
+                                             interval_steps(
+                out.barrier_pressure_interval, steps(out.dump_interval, dt),
+                out.series_interval, steps(out.series_interval, dt), lambda s: steps(s, dt))),
         "settings": settings,  # for the manifest; no template renders it
     }
