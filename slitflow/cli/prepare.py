@@ -52,6 +52,8 @@ def case_table(manifests: list[dict], states: list[str]) -> list[str]:
         d = Derived.of(m)
         count = (d.grading.count if d.grading is not None
                  else m["parameters"]["particles"]["count"])
+        if d.inflow is not None:
+            count = f"inflow of {d.inflow['expected_count']}"
         grains = f"{count} grains" + (f" + {d.bed.count} bed" if d.bed is not None else "")
         rows.append([m["id"], f"θ={m['case']['slope']:g}", _outlet(m), grains,
                      f"{d.released_mass:.4g} kg", f"dt={d.timestep:.3g} s",

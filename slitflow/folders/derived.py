@@ -184,6 +184,10 @@ class Derived:
     contacts : mapping or None
         What the deck dumps of the contacts (``output.contacts``: files and columns),
         ``None`` without contact output.
+    inflow : mapping or None
+        An inflow release (``release.mode = "inflow"``, ``docs/inflow.md``): discharge,
+        velocity, depth, Froude number and solid fraction at the inlet, the mass to deliver
+        and the insertions; ``None`` for the released block.
 
     Notes
     -----
@@ -217,6 +221,7 @@ class Derived:
     grading: GradingRecord | None = None
     settle: Mapping | None = None
     contacts: Mapping | None = None
+    inflow: Mapping | None = None
     #: the keys the ``derived`` table held (what :meth:`missing` checks)
     present: frozenset = field(default=frozenset(), repr=False, compare=False)
 

@@ -64,6 +64,8 @@ def append_bed(data: bytes, bed: np.ndarray, d: float, density: float,
     k = next(i for i, ln in enumerate(lines) if ln.endswith(" atoms"))
     n = int(lines[k].split()[0])
     lines[k] = f"{n + len(bed)} atoms"
+    if "Atoms" not in lines:  # an empty box (an inflow): the bed is its only atoms
+        lines += ["", "Atoms", ""]
     lines += [f"{n + 1 + i} {bed_type} {d!r} {density!r} {x!r} {y!r} {z!r}"
               for i, (x, y, z) in enumerate(bed.tolist())]
     return ("\n".join(lines) + "\n").encode("ascii"), n + 1

@@ -35,6 +35,7 @@ from slitflow.prepare.context import (
     render_context,
     typed_case,
 )
+from slitflow.prepare.inflow import INFLOW_LOG, INLET_MESH, expected_grading, inflow_plan
 from slitflow.prepare.packing import (
     block_positions,
     packing_fraction,
@@ -45,6 +46,7 @@ from slitflow.prepare.packing import (
 from slitflow.prepare.pour import poured_graded
 from slitflow.prepare.user_mesh import check_user_mesh, read_user_mesh, shut_openings
 from slitflow.study import grading
+from slitflow.study import inflow as inflow_spec
 from slitflow.study.derive import contact_times, timestep
 from slitflow.study.load import StudyError
 from slitflow.study.typed import Case
@@ -134,7 +136,14 @@ def _stl_bytes(points: np.ndarray, tris: np.ndarray) -> bytes:
 
 def _grains(case: dict, c: Case) -> Grains:
     """Initial grain centres: the lattice block, or the column poured for settling; for a
-    distribution, the grains drawn to the target mass and poured."""
+    distribution, the grains drawn to the target mass and poured. An inflow starts empty
+    (a distribution's size classes are its atom types all the same)."""
+    if inflow_spec.is_inflow(case):
+        if not grading.is_graded(case["particles"]):
+            return Grains(np.zeros((0, 3)))
+        mass = sum(piece.mass for piece in inflow_spec.pieces(case))
+        return Grains(np.zeros((0, 3)), np.zeros(0), np.zeros(0, dtype=np.int64),
+                      expected_grading(case["particles"], mass))
     if grading.is_graded(case["particles"]):
         classes = grading.draw(case["particles"], c.case.seed)
         if not np.any(classes == 0):
@@ -157,7 +166,7 @@ def _data_bytes(c: Case, grains: Grains) -> bytes:
     g, p = c.geometry, c.particles
     pos = grains.positions
     top = g.height if g.lid else 3.0 * g.height
-    if p.packing == "settled":  # the poured column may stand above the lid until it settles
+    if p.packing == "settled" and len(pos):  # a poured column may stand above the lid
         top = max(top, float(pos[:, 2].max()) + 1.5 * (grains.d_max or p.diameter))
     with tempfile.TemporaryDirectory() as tmp:
         f = Path(tmp) / "particles.data"
@@ -197,9 +206,10 @@ def build_case(case: dict) -> CaseFiles:
     grains = _grains(case, c)
     bed = _packing_files(cf, case, c, barrier, grains)
     plan = None
-    if c.particles.packing == "settled":
+    inflow = inflow_plan(case, dt)
+    if c.particles.packing == "settled" and inflow is None:
         plan = settle_plan(case, grains.positions, GRAVITY, c.case.slope, grains.diameters)
-    ctx = render_context(case, dt, barrier, False, plan, grains, bed)
+    ctx = render_context(case, dt, barrier, False, plan, grains, bed, inflow)
     cf.files[DECK] = deck.render("in.slitflow.j2", ctx).encode()
     cf.files[RESUME_DECK] = deck.render("in.resume.j2",
                                           dict(ctx, resume=True, settle=None)).encode()
@@ -216,6 +226,8 @@ def build_case(case: dict) -> CaseFiles:
     }
     if plan is not None:
         manifest["files"]["settle"] = SETTLE_FILE
+    if inflow is not None:
+        manifest["files"].update(inlet=INLET_MESH, inflow=INFLOW_LOG)
     cf.manifest = manifest
     manifest["input_hash"] = cf.digest()
     cf.files[CASE_FILES["case_json"]] = (json.dumps(manifest, indent=2, sort_keys=False)
@@ -228,6 +240,9 @@ def _mesh_files(cf: CaseFiles, c: Case, barrier: Barrier) -> None:
     g = c.geometry
     cf.files[FILES["barrier"]] = _stl_bytes(*barrier_surface(c, barrier))
     cf.files[FILES["gauge"]] = _stl_bytes(*plane_mesh(gauge_x(c), g.width, g.height))
+    if inflow_spec.is_inflow(c.to_dict()):  # the insertion face: the inlet section
+        cf.files[INLET_MESH] = _stl_bytes(*plane_mesh(inflow_spec.inlet_x(c.to_dict()), g.width,
+                                                      c.release.depth))
     if c.run.delete_distance > 0:
         sink_x = gauge_x(c) + c.run.delete_distance
         cf.files[FILES["sink"]] = _stl_bytes(*plane_mesh(sink_x, g.width, g.height))
@@ -286,8 +301,11 @@ def _derived(case: dict, c: Case, dt: float, dt_how: str, ctx: dict, barrier: Ba
         derived["grading"] = grains.summary
         derived["released_mass"] = grains.summary["released_mass"]
         derived["grain_mass"] = physics.sphere_mass(grains.summary["d50"], c.particles.density)
-        derived["packing_fraction"] = plan["solid_volume"] / (
-            g.block_length * g.block_width * g.block_height)
+        if plan is not None:
+            derived["packing_fraction"] = plan["solid_volume"] / (
+                g.block_length * g.block_width * g.block_height)
+    if ctx["inflow"] is not None:
+        derived.update(_inflow_record(ctx["inflow"]))
     if plan is not None:
         # planned here; measured when the gate opens, in post/settle.txt (SETTLE_FILE)
         st = ctx["settle"]
@@ -295,6 +313,23 @@ def _derived(case: dict, c: Case, dt: float, dt_how: str, ctx: dict, barrier: Ba
                                  ke=st["ke"], gravity=st["gravity"],
                                  gravity_vector=st["gravity_vector"])
     return derived
+
+
+def _inflow_record(plan: dict) -> dict:
+    """What ``case.json: derived`` says of an inflow: ``inflow`` (discharge, velocity, depth,
+    Froude number and solid fraction at the inlet, the delivered mass, the insertion's end),
+    and the released mass as the grains LIGGGHTS will insert (an inflow has no block, so no
+    packing fraction)."""
+    keep = ("x", "depth", "width", "area", "velocity", "froude", "discharge", "hydrograph",
+            "hydrograph_shape", "solid_fraction", "insert_every", "extrude_length",
+            "mean_grain_mass", "target_mass", "expected_mass", "expected_count", "start_time",
+            "end_time", "end_step")
+    record = {k: plan[k] for k in keep}
+    record["inserts"] = [{k: i[k] for k in ("id", "start", "start_time", "end_time",
+                                             "massrate", "mass", "count", "solid_fraction")}
+                         for i in plan["inserts"]]
+    return {"inflow": record, "released_mass": plan["expected_mass"],
+            "packing_fraction": None}
 
 
 def json_bytes(obj) -> bytes:

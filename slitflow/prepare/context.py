@@ -137,13 +137,15 @@ def _settle_section(case: dict, c: Case, plan: dict | None, dt: float,
 
 def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
                    settle: dict | None = None, grains: Grains | None = None,
-                   bed: dict | None = None) -> dict:
+                   bed: dict | None = None, inflow: dict | None = None) -> dict:
     """Everything the deck templates reference. Numbers stay numbers; the only strings are
     fixed file names and the contact-model words assembled by :mod:`slitflow.prepare.contact`.
     ``settle`` is the settled packing's plan (:func:`slitflow.prepare.packing.settle_plan`); the
     resume deck is rendered without it, because a case resumes only after its gate opened.
     ``bed`` is a rough bed's first and last grain id (:mod:`slitflow.prepare.bed`), None for the
-    flat floor; with it the moving grains are the group ``flow``, else ``all``."""
+    flat floor; with it the moving grains are the group ``flow``, else ``all``. ``inflow`` is
+    an inflow release's plan (:func:`slitflow.prepare.inflow.inflow_plan`), None for the
+    block: with it the deck starts empty and inserts the grains (``partials/inflow.j2``)."""
     c = typed_case(case)
     g, run, out = c.geometry, c.run, c.output
     theta = math.radians(c.case.slope)
@@ -192,5 +194,6 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
                                              lift=bed["lift"], dump=BED_DUMP),
         "grains": "all" if bed is None else "flow",
         "contacts": contact_section(out.contacts, g.length, g.width, g.height, g.lid),
+        "inflow": inflow,
         "settings": settings,  # for the manifest; no template renders it
     }

@@ -72,6 +72,8 @@ def write_data_file(path: Path, positions: np.ndarray, diameter: float | np.ndar
         "Atoms",
         "",
     ]
+    if n == 0:  # an empty box (an inflow): LIGGGHTS refuses an empty Atoms section
+        lines = lines[:-3]
     if types is None:
         body = "\n".join(
             f"{i + 1} 1 {diameter!r} {density!r} {x!r} {y!r} {z!r}"
@@ -85,7 +87,7 @@ def write_data_file(path: Path, positions: np.ndarray, diameter: float | np.ndar
                                                       strict=True))
         )
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text("\n".join(lines) + "\n" + body + "\n", encoding="ascii")
+    tmp.write_text("\n".join(lines) + "\n" + (body + "\n" if n else ""), encoding="ascii")
     tmp.replace(path)
 
 

@@ -19,6 +19,7 @@ from slitflow.study.typed import (
     GeometrySection,
     OutputSection,
     ParticlesSection,
+    ReleaseSection,
     RunSection,
     Study,
     StudySection,
@@ -26,5 +27,5 @@ from slitflow.study.typed import (
 )
 
 __all__ = ["BarrierSection", "Case", "CaseSection", "ContactSection", "GeometrySection",
-           "OutputSection", "ParticlesSection", "RunSection", "Study", "StudyError",
-           "StudySection", "SweepSection", "expand", "list_presets", "load_study"]
+           "OutputSection", "ParticlesSection", "ReleaseSection", "RunSection", "Study",
+           "StudyError", "StudySection", "SweepSection", "expand", "list_presets", "load_study"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from slitflow.study import grading
+from slitflow.study import grading, inflow
 from slitflow.study.axes import apply_point, sweep_points
 from slitflow.study.derive import lattice_sites, slit_widths, stable_timestep_limit
 
@@ -51,16 +51,17 @@ def consistency_problems(study: dict) -> list[str]:
     problems = _outlet_problems(study["sweep"])
     if problems:
         return problems
-    problems = grading.problems(study)
+    problems = grading.problems(study) + inflow.problems(study)
     if problems:
         return problems
     p = study["particles"]
     D = grading.bounds(p)[1] if grading.is_graded(p) else p["diameter"]
-    problems = _domain_problems(study["geometry"], study["run"], D)
+    block = not inflow.is_inflow(study)  # an inflow has no block to check
+    problems = _domain_problems(study["geometry"], study["run"], D, block)
     if problems:
         return problems
-    return (_packing_problems(study, D) + barrier_bed_problems(study) + _slit_problems(study)
-            + _time_problems(study))
+    return ((_packing_problems(study, D) if block else []) + barrier_bed_problems(study)
+            + _slit_problems(study) + _time_problems(study))
 
 
 def _outlet_problems(sw: dict) -> list[str]:
@@ -72,11 +73,13 @@ def _outlet_problems(sw: dict) -> list[str]:
     return []
 
 
-def _domain_problems(g: dict, run: dict, D: float) -> list[str]:
-    """The released block upstream of the barrier and inside the channel, the gauge (and a
-    sink past it) inside the domain, the block at least one grain of ``D`` [m] in each
-    direction."""
-    problems = []
+def _domain_problems(g: dict, run: dict, D: float, block: bool = True) -> list[str]:
+    """The released block upstream of the barrier and inside the channel (``block``), the
+    gauge (and a sink past it) inside the domain, the block at least one grain of ``D`` [m]
+    in each direction."""
+    problems = [] if block else _gauge_problems(g, run)
+    if not block:
+        return problems
     rear = g["block_front"] - g["block_length"]
     if rear < 0:
         problems.append(f"geometry.block_front = {g['block_front']}: the block's rear face "
@@ -91,15 +94,21 @@ def _domain_problems(g: dict, run: dict, D: float) -> list[str]:
     if g["block_height"] > g["height"]:
         problems.append(f"geometry.block_height = {g['block_height']}: must be <= domain "
                         f"height {g['height']} m")
-    gauge = g["barrier_x"] + g["barrier_thickness"] + g["gauge_offset"]
-    if gauge + run["delete_distance"] >= g["length"]:
-        problems.append(f"geometry.gauge_offset = {g['gauge_offset']}: the gauge plane "
-                        f"(x = {gauge + run['delete_distance']:g} m with run.delete_distance) must "
-                        f"lie inside the domain, i.e. < length = {g['length']} m")
+    problems += _gauge_problems(g, run)
     for name in ("block_length", "block_width", "block_height"):
         if g[name] < D:
             problems.append(f"geometry.{name} = {g[name]}: must be >= particles.diameter {D} m")
     return problems
+
+
+def _gauge_problems(g: dict, run: dict) -> list[str]:
+    """The gauge plane (and a sink past it) inside the domain."""
+    gauge = g["barrier_x"] + g["barrier_thickness"] + g["gauge_offset"]
+    if gauge + run["delete_distance"] >= g["length"]:
+        return [f"geometry.gauge_offset = {g['gauge_offset']}: the gauge plane "
+                f"(x = {gauge + run['delete_distance']:g} m with run.delete_distance) must "
+                f"lie inside the domain, i.e. < length = {g['length']} m"]
+    return []
 
 
 def _packing_problems(study: dict, D: float) -> list[str]:

@@ -217,7 +217,8 @@ def problems(study: dict) -> list[str]:
         return _only_with(p, ("d_min", "d_max", "d50", "spread", "sieve_sizes",
                               "sieve_passing", "mass"), "'uniform', 'lognormal' or 'sieve'")
     out = []
-    if p["packing"] == "lattice":
+    block = study.get("release", {}).get("mode", "block") == "block"
+    if p["packing"] == "lattice" and block:
         out.append(f"particles.packing = 'lattice': the lattice is monodisperse; "
                    f"particles.distribution = {kind!r} needs packing = 'settled'")
     if kind == "sieve":
@@ -253,6 +254,8 @@ def problems(study: dict) -> list[str]:
             return out + [f"particles.d50 = {p['d50']}: must lie inside (d_min, d_max) = "
                           f"({p['d_min']}, {p['d_max']})"]
     if out:
+        return out
+    if not block:  # an inflow inserts the grains: no block for them to fit
         return out
     lo, hi = bounds(p)
     for name in ("block_length", "block_width", "block_height"):

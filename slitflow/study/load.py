@@ -117,12 +117,30 @@ def _check_rects(f: Field, value: Any) -> tuple[Any, str | None]:
     return out, None
 
 
+def _check_pairs(f: Field, value: Any) -> tuple[Any, str | None]:
+    """A non-empty list of [a, b] pairs of finite numbers, each >= ``f.lo``, as floats."""
+    if not isinstance(value, list) or not value:
+        return value, f"must be a {f.range_text()}"
+    out = []
+    for k, item in enumerate(value, start=1):
+        if (not isinstance(item, list) or len(item) != 2
+                or any(isinstance(v, bool) or not isinstance(v, int | float)
+                       or not math.isfinite(v) for v in item)):
+            return value, f"pair {k} must be [time, discharge], two numbers"
+        if f.lo is not None and min(item) < f.lo:
+            return value, f"pair {k} = {item}: numbers must be >= {f.lo:g}"
+        out.append([float(item[0]), float(item[1])])
+    return out, None
+
+
 def check_field(f: Field, value: Any) -> tuple[Any, str | None]:
     """Type- and range-check ``value`` for field ``f``; returns (coerced value, problem)."""
     if value is None:
         return None, None if f.optional else "is required"
     if f.kind == "rects":
         return _check_rects(f, value)
+    if f.kind == "pairs":
+        return _check_pairs(f, value)
     if f.kind == "table":
         return check_sweep_fields(value)
     if f.kind.endswith("s"):

@@ -16,7 +16,8 @@ ALL = object()  # marker: no bound
 @dataclass(frozen=True)
 class Field:
     """One study-file field. ``kind`` is one of float, int, bool, str, floats, ints, strs, seeds,
-    rects (a list of {y = [lo, hi], z = [lo, hi]} tables)."""
+    rects (a list of {y = [lo, hi], z = [lo, hi]} tables), pairs (a list of [a, b] number
+    pairs, each number >= ``lo``)."""
 
     path: str
     kind: str
@@ -42,6 +43,8 @@ class Field:
         """The allowed range in words, for error messages and the docs."""
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.kind == "pairs":
+            return "non-empty list of [time, discharge] pairs of numbers >= 0"
         if self.kind == "rects":
             return "non-empty list of {y = [lo, hi], z = [lo, hi]} inside the channel, not " \
                    "overlapping"
@@ -156,7 +159,7 @@ FIELDS: tuple[Field, ...] = (
       "Grain sizes: one diameter (monodisperse), or a curve of mass fraction passing: "
       "uniform in [d_min, d_max], lognormal (d50, spread, truncated to [d_min, d_max]) or a "
       "laboratory sieve curve (sieve_sizes, sieve_passing), drawn in size_classes classes "
-      "(atom types 1..K). A distribution needs packing = 'settled'.",
+      "(atom types 1..K). A released block of a distribution needs packing = 'settled'.",
       choices=("monodisperse", "uniform", "lognormal", "sieve")),
     F("particles.mass", "float", None, "kg", "Distribution: the released mass the grains are "
       "drawn to (the count follows); absent = count spheres of diameter (Table 1: 10 000 kg).",
@@ -178,6 +181,50 @@ FIELDS: tuple[Field, ...] = (
     F("particles.size_classes", "int", 8, "-", "Distribution: number of size classes "
       "(geometric in size; each one diameter and one LIGGGHTS atom type, so that every pair "
       "of sizes has its exact contact damping).", lo=2, hi=30),
+    # ---- release: the block, or an inflow through an inlet section (docs/inflow.md) --------
+    F("release.mode", "str", "block", "-",
+      "How the grains enter: the released block of [geometry] and [particles] (block), or a "
+      "prescribed approach flow inserted through the inlet section at release.inlet_x into an "
+      "empty channel (inflow: LIGGGHTS fix insert/stream; docs/inflow.md).",
+      choices=("block", "inflow")),
+    F("release.inlet_x", "float", None, "m",
+      "Inflow: x of the inlet section (the insertion face, y across the channel, z from the "
+      "bed to release.depth; the grains are placed in the volume extruded upstream of it); "
+      "absent = 5 D_max, the insertion volume's length (4 D_max) plus one grain.",
+      lo=0.0, lo_open=True, optional=True),
+    F("release.depth", "float", None, "m", "Inflow: flow depth h at the inlet (required).",
+      lo=0.0, lo_open=True, optional=True),
+    F("release.velocity", "float", None, "m/s",
+      "Inflow: velocity v of the inserted grains, along the bed (x); give it or "
+      "release.froude, not both.", lo=0.0, lo_open=True, optional=True),
+    F("release.froude", "float", None, "-",
+      "Inflow: Froude number at the inlet, Fr = v / sqrt(g h cos theta), from which v "
+      "follows at each slope; give it or release.velocity, not both.",
+      lo=0.0, lo_open=True, optional=True),
+    F("release.discharge", "float", None, "kg/s",
+      "Inflow: mass discharge Q through the inlet, constant for the event (or give "
+      "release.hydrograph).", lo=0.0, lo_open=True, optional=True),
+    F("release.duration", "float", None, "s",
+      "Inflow: length of the event at release.discharge; give at most one of duration, "
+      "mass and volume (none: the mass of the Table-1 block, particles.count spheres of "
+      "particles.diameter, or particles.mass for a distribution).",
+      lo=0.0, lo_open=True, optional=True),
+    F("release.mass", "float", None, "kg",
+      "Inflow: total mass the event delivers at release.discharge (see release.duration).",
+      lo=0.0, lo_open=True, optional=True),
+    F("release.volume", "float", None, "m3",
+      "Inflow: total solid volume the event delivers (mass / particles.density; see "
+      "release.duration).", lo=0.0, lo_open=True, optional=True),
+    F("release.hydrograph", "pairs", None, "s, kg/s",
+      "Inflow: a hydrograph instead of release.discharge and the amount: a list of [time, "
+      "discharge] pairs, times strictly increasing from >= 0, discharges >= 0; the event "
+      "ends at the last time and delivers the integral (see release.hydrograph_shape).",
+      lo=0.0, optional=True),
+    F("release.hydrograph_shape", "str", "steps", "-",
+      "Inflow: how the hydrograph's discharge runs between two times: piecewise constant "
+      "(steps: each pair's discharge holds until the next time; the last pair's is not used) "
+      "or piecewise linear (linear: inserted as 4 constant pieces per interval, each with "
+      "the mass of the linear law over it).", choices=("steps", "linear")),
     # ---- contact -----------------------------------------------------------------------
     F("contact.model", "str", "hooke", "-", "Normal contact law: linear spring-dashpot "
       "(model hooke/stiffness) or Hertz (model hertz); tangential history always.",

@@ -29,6 +29,8 @@ _SCALAR = {"float": float, "int": int, "bool": bool, "str": str, "name": str}
 def _python_type(f: Field) -> Any:
     if f.kind == "rects":  # ((y_low, y_high, z_low, z_high), ...)
         return tuple[tuple[float, float, float, float], ...] | None
+    if f.kind == "pairs":  # ((a, b), ...)
+        return tuple[tuple[float, float], ...] | None
     if f.kind == "table":  # sweep.fields: ((dotted name, (values, ...)), ...)
         return tuple[tuple[str, tuple], ...]
     t: Any = tuple[_SCALAR[f.kind[:-1]], ...] if f.kind.endswith("s") else _SCALAR[f.kind]
@@ -58,6 +60,7 @@ StudySection = SECTION_CLASSES["study"]
 GeometrySection = SECTION_CLASSES["geometry"]
 BarrierSection = SECTION_CLASSES["barrier"]
 ParticlesSection = SECTION_CLASSES["particles"]
+ReleaseSection = SECTION_CLASSES["release"]
 ContactSection = SECTION_CLASSES["contact"]
 SweepSection = SECTION_CLASSES["sweep"]
 RunSection = SECTION_CLASSES["run"]
@@ -85,6 +88,8 @@ class CaseSection:
 def _freeze(value: Any) -> Any:
     if isinstance(value, list) and value and isinstance(value[0], dict):  # rects
         return tuple((*r["y"], *r["z"]) for r in value)
+    if isinstance(value, list) and value and isinstance(value[0], list):  # pairs
+        return tuple(tuple(r) for r in value)
     if isinstance(value, dict):
         return tuple((k, _freeze(v)) for k, v in value.items())
     return tuple(value) if isinstance(value, list) else value
@@ -97,6 +102,8 @@ _DEFAULTS = {(f.section, f.key): f.default for f in FIELDS
 
 
 def _section(cls: type, data: Any, where: str, fill_defaults: bool = False) -> Any:
+    if data is None and fill_defaults and where in _ADDED_SECTIONS:
+        data = {}  # a section added later: a case.json from before it is all defaults
     if not isinstance(data, dict):
         raise StudyError([f"section [{where}] is missing or not a table"])
     if fill_defaults:
@@ -113,7 +120,13 @@ def _section(cls: type, data: Any, where: str, fill_defaults: bool = False) -> A
     return cls(**{k: _freeze(v) for k, v in data.items()})
 
 
+#: Sections added after the first case.json files were written.
+_ADDED_SECTIONS = frozenset({"release"})
+
+
 def _thaw(value: Any) -> Any:
+    if isinstance(value, tuple) and value and isinstance(value[0], tuple) and len(value[0]) == 2:
+        return [list(r) for r in value]  # pairs
     if isinstance(value, tuple) and value and isinstance(value[0], tuple):  # rects
         return [{"y": [r[0], r[1]], "z": [r[2], r[3]]} for r in value]
     return list(value) if isinstance(value, tuple) else value
@@ -139,6 +152,7 @@ class Study:
     geometry: GeometrySection
     barrier: BarrierSection
     particles: ParticlesSection
+    release: ReleaseSection
     contact: ContactSection
     sweep: SweepSection
     run: RunSection
