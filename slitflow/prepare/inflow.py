@@ -15,8 +15,9 @@ with its ``massrate``, its count and its ``start`` step, so a hydrograph is a se
 insertions. The count is the piece's mass over the mean grain mass, rounded to the nearest
 (LIGGGHTS' own ``mass`` keyword rounds down, up to a grain short: 2 % of a 50-grain event).
 LIGGGHTS keeps each insertion's count, mass and next step in the restart file, so the resume
-deck issues the same fixes again without ``start`` and each one continues where it
-stopped (a finished one inserts nothing).
+deck issues the same fixes again and each one continues where it stopped; their ``start`` is
+past ``end_step`` there, which only a finished insertion keeps (LIGGGHTS restores the schedule
+of the others), so that a finished one never inserts again.
 """
 
 from __future__ import annotations

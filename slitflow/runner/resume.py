@@ -6,8 +6,9 @@ energy and the halt clock (quiescent steps) at step S. The book is what makes a 
 
 * ``fix massflow/mesh`` restarts its count at zero after ``read_restart`` (it keeps its mass),
   so the passed mass/count at S come from the book, not from the restart file;
-* ``post/series.txt`` keeps rows with step <= S (``fix print`` never prints at a run's first
-  step, so the resumed run starts with the row after S), ``post/passed_particles.txt`` keeps
+* ``post/series.txt`` (and an inflow's ``post/inflow.txt``) keeps rows with step <= S
+  (``fix print`` never prints at a run's first step, so the resumed run starts with the row
+  after S), ``post/passed_particles.txt`` keeps
   its first ``passed_count(S)`` grains (rows are written, and flushed, in crossing order),
   dumps after S are deleted (they are recomputed; one file per frame, so S itself is simply
   overwritten);
@@ -30,6 +31,7 @@ from slitflow.folders import CASE_FILES, OUTPUT_DIRS, CaseFolder
 BOOK = CASE_FILES["restart_book"]
 SERIES = CASE_FILES["series"]
 PASSED = CASE_FILES["passed_particles"]
+INFLOW = CASE_FILES["inflow"]  # an inflow's insertion log: like the series, rows by step
 _RESTART = re.compile(r"^restart_(\d+)\.bin$")
 _DUMP = re.compile(r"^particles_(\d+)\.dump$")
 
@@ -124,6 +126,7 @@ def truncate_to(case_dir: Path, point: ResumePoint) -> None:
     case_dir = Path(case_dir)
     s = point.step
     _rewrite(case_dir / SERIES, lambda r: int(r[0]) <= s)
+    _rewrite(case_dir / INFLOW, lambda r: int(r[0]) <= s)
     _rewrite(case_dir / BOOK, lambda r: int(r[0]) <= s)
     n = [0]
 
@@ -148,7 +151,7 @@ def tidy_headers(case_dir: Path) -> None:
     """Drop the header lines ``fix print ... append`` and ``fix massflow/mesh ... append``
     write again at each resume, so a finished case's tables have exactly one header."""
     case_dir = Path(case_dir)
-    for name in (SERIES, BOOK, PASSED):
+    for name in (SERIES, BOOK, PASSED, INFLOW):
         _rewrite(case_dir / name, lambda r: True)
 
 

@@ -168,7 +168,7 @@ def _given_problems(r: dict) -> list[str]:
                    "release.mode = 'inflow'")
     amounts = [k for k in ("duration", "mass", "volume") if r[k] is not None]
     if r["hydrograph"] is not None:
-        for k in ["discharge", *amounts]:
+        for k in [k for k in ("discharge", *amounts) if r[k] is not None]:
             out.append(f"release.{k} = {r[k]!r}: not with release.hydrograph, which gives the "
                        f"discharge and the amount")
     elif r["discharge"] is None:
@@ -227,8 +227,9 @@ def _place_problems(study: dict) -> list[str]:
 
 
 def _stream_problems(study: dict) -> list[str]:
-    """At every slope: the solid fraction of each piece in :data:`PHI_RANGE`, each piece at
-    least one grain, the event over before ``run.end_time``."""
+    """At every slope: the solid fraction of each piece at most :data:`PHI_RANGE`'s upper
+    bound and the peak's at least its lower one, each piece at least one grain, the event over
+    before ``run.end_time``."""
     g, r, p = study["geometry"], study["release"], study["particles"]
     ps = pieces(study)
     m1 = mean_grain_mass(p)
@@ -238,13 +239,16 @@ def _stream_problems(study: dict) -> list[str]:
             return [f"{field}: the piece {piece.start:g}..{piece.end:g} s delivers "
                     f"{piece.mass:.4g} kg, less than one grain ({m1:.4g} kg); use a larger "
                     f"discharge or a longer interval"]
+    peak = max(piece.discharge for piece in ps)
     for slope in study["sweep"]["slopes"]:
         v = velocity(r, slope)
         for piece in ps:
             if piece.discharge <= 0.0:
                 continue
             phi = solid_fraction(piece.discharge, p["density"], v, r["depth"], g["width"])
-            if not PHI_RANGE[0] <= phi <= PHI_RANGE[1]:
+            # a hydrograph's limbs run through low discharges: the lower bound is the peak's
+            low = PHI_RANGE[0] if piece.discharge == peak else 0.0
+            if not low <= phi <= PHI_RANGE[1]:
                 at = (f" at {piece.start:g}..{piece.end:g} s" if len(ps) > 1 else "")
                 return [f"{field}: the inlet's solid fraction Q / (rho_s v h W) = {phi:.3g}"
                         f"{at} (slope {slope:g} deg, v = {v:.4g} m/s) must lie in "
