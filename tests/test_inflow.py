@@ -187,8 +187,9 @@ def test_resume_continues_the_insertion_without_inserting_twice(constant_case, t
     """A run killed mid-insertion (the folder as a SIGKILL leaves it: restart files up to S,
     outputs beyond, no final restart, status running) resumes from S and delivers the event's
     grains once."""
-    case = tmp_path / constant_case.name
-    shutil.copytree(constant_case, case)
+    study = tmp_path / constant_case.parent.name
+    shutil.copytree(constant_case.parent, study)
+    case = study / constant_case.name
     inflow = derived(case)["inflow"]
     cols, log = table(case / "post/inflow.txt")
     steps, counts = log[:, 0], log[:, cols.index("count")]
@@ -209,7 +210,7 @@ def test_resume_continues_the_insertion_without_inserting_twice(constant_case, t
     status = json.loads((case / "status.json").read_text())
     status.update(state="running", reason=None, pid=dead.pid, finished=None)
     (case / "status.json").write_text(json.dumps(status))
-    res = slitflow_cli("run", str(case.parent), "--case", case.name, "--quiet", timeout=300)
+    res = slitflow_cli("run", str(study), "--case", case.name, "--quiet", timeout=300)
     assert res.returncode == 0, res.stdout + res.stderr
     st = json.loads((case / "status.json").read_text())
     assert st["state"] == "done" and st["attempts"][-1]["mode"] == "resume"
