@@ -190,6 +190,10 @@ class Derived:
     free_field : mapping or None
         The free-field gauge of a barrier-less case (``lo``, ``hi``, ``length``, ``width``,
         ``radius`` [m]), ``None`` for a barrier case.
+    inflow : mapping or None
+        An inflow release (``release.mode = "inflow"``, ``docs/inflow.md``): discharge,
+        velocity, depth, Froude number and solid fraction at the inlet, the mass to deliver
+        and the insertions; ``None`` for the released block.
 
     Notes
     -----
@@ -225,6 +229,7 @@ class Derived:
     contacts: Mapping | None = None
     barrier_pressure: Mapping | None = None
     free_field: Mapping | None = None
+    inflow: Mapping | None = None
     #: the keys the ``derived`` table held (what :meth:`missing` checks)
     present: frozenset = field(default=frozenset(), repr=False, compare=False)
 

@@ -161,13 +161,15 @@ def _settle_section(case: dict, c: Case, plan: dict | None, dt: float,
 
 def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
                    settle: dict | None = None, grains: Grains | None = None,
-                   bed: dict | None = None) -> dict:
+                   bed: dict | None = None, inflow: dict | None = None) -> dict:
     """Everything the deck templates reference. Numbers stay numbers; the only strings are
     fixed file names and the contact-model words assembled by :mod:`slitflow.prepare.contact`.
     ``settle`` is the settled packing's plan (:func:`slitflow.prepare.packing.settle_plan`); the
     resume deck is rendered without it, because a case resumes only after its gate opened.
     ``bed`` is a rough bed's first and last grain id (:mod:`slitflow.prepare.bed`), None for the
-    flat floor; with it the moving grains are the group ``flow``, else ``all``."""
+    flat floor; with it the moving grains are the group ``flow``, else ``all``. ``inflow`` is
+    an inflow release's plan (:func:`slitflow.prepare.inflow.inflow_plan`), None for the
+    block: with it the deck starts empty and inserts the grains (``partials/inflow.j2``)."""
     c = typed_case(case)
     g, run, out = c.geometry, c.run, c.output
     theta = math.radians(c.case.slope)
@@ -222,5 +224,6 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
                                              interval_steps(
                 out.barrier_pressure_interval, steps(out.dump_interval, dt),
                 out.series_interval, steps(out.series_interval, dt), lambda s: steps(s, dt))),
+        "inflow": inflow,
         "settings": settings,  # for the manifest; no template renders it
     }
