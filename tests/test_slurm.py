@@ -20,6 +20,7 @@ import pytest
 from slitflow.errors import SlitflowError
 from tests.conftest import slitflow_cli
 from tests.slurm_cluster import SlurmUnavailable, slurm_cluster
+from tests.test_mpi_grid import LONG as LONG_FLOW
 
 pytestmark = [pytest.mark.slow, pytest.mark.liggghts]
 
@@ -182,6 +183,26 @@ def test_study_as_job_array_matches_local_run(tmp_path, cluster):
         log = (study / "slurm" / "logs" / f"{again_id}_{i}.out").read_text()
         assert f"slitflow: case {cid} is already done" in log, log
     assert {cid: (study / cid / "status.json").read_text() for cid in ids} == before
+
+
+def test_a_two_rank_case_runs_on_its_chosen_grid_under_slurm(tmp_path, cluster):
+    """One case as a 2-task Slurm job: mpirun inside the allocation, the grid that
+    ``run.processor_grid = "auto"`` chose (along x for this long flow) in the log and status."""
+    if cluster.cpus < 2:
+        pytest.skip(f"the one-node cluster has {cluster.cpus} CPU: a 2-task job never starts")
+    study = _prepare(tmp_path, LONG_FLOW.replace("replicates = 4", "replicates = 1"), "long2")
+    case = "theta40_Sr4"
+    res = submit(study, "--partition", cluster.partition, "--time", "00:10:00", "--np", "2",
+                 "--filter", "closed=false", env=cluster.env)
+    assert res.returncode == 0, res.stderr + res.stdout
+    assert "#SBATCH --ntasks=2" in (study / "slurm" / "array_1.sh").read_text()
+    q = wait_final(study, cluster.env, [case], 600, cluster)
+    assert q[case]["slurm_state"] == "COMPLETED" and q[case]["state"] == "done", q[case]
+    st = json.loads((study / case / "status.json").read_text())
+    assert st["np"] == 2 and st["grid"] == [2, 1, 1] and st["reason"] == "end_time", st
+    assert "2 by 1 by 1 MPI processor grid" in (study / case / "log.liggghts").read_text()
+    rows = _series(study / case)[1]
+    assert rows[-1][11] == 150 and rows[-1][9] > 0  # every grain kept, some passed
 
 
 def _restarts(case: Path) -> list[Path]:

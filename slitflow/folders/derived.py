@@ -184,6 +184,10 @@ class Derived:
     contacts : mapping or None
         What the deck dumps of the contacts (``output.contacts``: files and columns),
         ``None`` without contact output.
+    processor_grid : mapping or None
+        The MPI grid model and the grids chosen for a few rank counts
+        (``run.processor_grid = "auto"``, :mod:`slitflow.mpi_grid`), ``None`` for the deck
+        that cuts the width.
 
     Notes
     -----
@@ -217,6 +221,7 @@ class Derived:
     grading: GradingRecord | None = None
     settle: Mapping | None = None
     contacts: Mapping | None = None
+    processor_grid: Mapping | None = None
     #: the keys the ``derived`` table held (what :meth:`missing` checks)
     present: frozenset = field(default=frozenset(), repr=False, compare=False)
 

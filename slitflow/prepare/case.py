@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from slitflow import __version__, liggghts, physics
+from slitflow import __version__, liggghts, mpi_grid, physics
 from slitflow.folders.case import CASE_FILES
 from slitflow.physics import GRAVITY
 from slitflow.prepare import deck, fingerprint
@@ -275,6 +275,12 @@ def _derived(case: dict, c: Case, dt: float, dt_how: str, ctx: dict, barrier: Ba
         "released_mass": c.particles.count * settings.derived["mass"],
         "grain_mass": settings.derived["mass"],
     }
+    if c.run.processor_grid == "auto":  # the grains' regions the runner chooses the grid from
+        d_max = float(np.max(grains.diameters)) if grains.diameters is not None \
+            else c.particles.diameter
+        derived["processor_grid"] = mpi_grid.record(mpi_grid.case_model(
+            c, ctx["gauge"]["x"], ctx["neighbor_skin"], d_max,
+            bed["lift"] if bed is not None else 0.0))
     if ctx["contacts"] is not None:  # output.contacts: what the deck dumps, column by column
         derived["contacts"] = ctx["contacts"]
     if bed is not None:  # not released mass: frozen, left out of every count

@@ -167,6 +167,7 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
         "halt": {"ke": run.halt_ke, "grains": run.halt_grains},
         "approach": _approach_section(case, c),
         "processors": None,
+        "processor_grid": run.processor_grid,
         "neighbor_skin": run.neighbor_skin * grading.reference_diameter(case["particles"]),
         "wall_type": 2 if not grading.is_graded(case["particles"])
         else grading.grading(case["particles"]).classes + 1,

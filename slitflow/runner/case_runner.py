@@ -20,12 +20,12 @@ import socket
 import subprocess
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-from slitflow import liggghts
+from slitflow import liggghts, mpi_grid
 from slitflow.folders import CASE_FILES, CaseFolder, Derived, FolderError, rerun_refusal
 from slitflow.folders.derived import StepCounts
 from slitflow.runner import resume
@@ -158,6 +158,7 @@ class _CaseInfo:
     dt: float  # timestep [s]
     steps: StepCounts
     halt_ke: float  # [J]
+    processor_grid: Mapping | None = None  # derived.processor_grid (run.processor_grid auto)
 
 
 def _case_info(case_dir: Path) -> _CaseInfo:
@@ -170,7 +171,8 @@ def _case_info(case_dir: Path) -> _CaseInfo:
     except (KeyError, TypeError, ValueError):
         raise FolderError(folder.case_json_path,
                           "case.json: parameters.run.halt_ke is missing or not a number") from None
-    return _CaseInfo(manifest["id"], float(derived.timestep), derived.steps, halt_ke)
+    return _CaseInfo(manifest["id"], float(derived.timestep), derived.steps, halt_ke,
+                     derived.processor_grid)
 
 
 @dataclass
@@ -180,6 +182,7 @@ class _Watch:
     into ``log`` (``run.log``)."""
 
     ranks: int
+    grid: tuple[dict[str, str], list[int]]  # the -var values and [Px, Py, Pz] of the grid
     deadline: float | None
     stop: threading.Event
     progress_cb: ProgressCb | None
@@ -238,14 +241,15 @@ def run_case(case_dir: Path | str, ranks: int = 1, timeout: float | None = None,
     refusal = rerun_refusal(case_dir, force=fresh)
     if refusal:
         raise FolderError(CaseFolder(case_dir).status_path, refusal.split(": ", 1)[1])
-    status = _mark_running(case_dir, info, ranks, fresh)
+    grid = mpi_grid.run_variables(info.processor_grid, ranks)
+    status = _mark_running(case_dir, info, ranks, grid[1], fresh)
     t_start = time.monotonic()
     points = [] if fresh else resume.resume_points(case_dir)
     if not points:
         resume.clean_outputs(case_dir)
     with open(case_dir / RUN_LOG, "a") as log:
-        watch = _Watch(ranks, t_start + timeout if timeout else None, stop or threading.Event(),
-                       progress_cb, status, log)
+        watch = _Watch(ranks, grid, t_start + timeout if timeout else None,
+                       stop or threading.Event(), progress_cb, status, log)
         outcome = _run_attempts(case_dir, info, points, watch)
     _record_end(case_dir, status, outcome, timeout, t_start, info.dt)
     write_status(case_dir, status)
@@ -255,13 +259,14 @@ def run_case(case_dir: Path | str, ranks: int = 1, timeout: float | None = None,
     return status
 
 
-def _mark_running(case_dir: Path, info: _CaseInfo, ranks: int, fresh: bool) -> dict:
+def _mark_running(case_dir: Path, info: _CaseInfo, ranks: int, grid: list[int],
+                  fresh: bool) -> dict:
     """The case's status (afresh with ``fresh``), marked ``running`` on disk."""
     status = read_status(case_dir) or new_status(info.id)
     if fresh:
         status = new_status(info.id)
     status.update(state="running", reason=None, error=None, exit_code=None, started=now(),
-                  finished=None, target_step=info.steps.end, np=ranks,
+                  finished=None, target_step=info.steps.end, np=ranks, grid=grid,
                   host=socket.gethostname())
     write_status(case_dir, status)
     return status
@@ -285,9 +290,11 @@ def _run_attempts(case_dir: Path, info: _CaseInfo, points: list, watch: _Watch) 
             resume.clean_outputs(case_dir)
 
 
-def _deck_from(case_dir: Path, info: _CaseInfo, point, ranks: int) -> tuple[str, dict, int]:
+def _deck_from(case_dir: Path, info: _CaseInfo, point,
+               grid_vars: dict[str, str]) -> tuple[str, dict, int]:
     """(deck, LIGGGHTS variables, start step) of an attempt from the resume ``point``, or from
-    the packing when it is None; resuming truncates the outputs to the point first."""
+    the packing when it is None, on the processor grid of ``grid_vars``; resuming truncates
+    the outputs to the point first."""
     if point is None:
         deck, variables, start = DECK, {}, 0
     else:
@@ -298,8 +305,7 @@ def _deck_from(case_dir: Path, info: _CaseInfo, point, ranks: int) -> tuple[str,
                      "passed_mass0": repr(point.passed_mass),
                      "passed_count0": str(point.passed_count),
                      "quiet0": repr(quiet * info.dt)}
-    if ranks > 1:
-        variables["py"] = str(ranks)
+    variables.update(grid_vars)
     return deck, variables, start
 
 
@@ -313,11 +319,12 @@ def _keep_old_log(case_dir: Path) -> None:
 
 def _run_once(case_dir: Path, info: _CaseInfo, point, watch: _Watch) -> _Outcome:
     """One attempt, from ``point`` (None: from the packing), recorded in ``watch.status``."""
-    deck, variables, start = _deck_from(case_dir, info, point, watch.ranks)
+    deck, variables, start = _deck_from(case_dir, info, point, watch.grid[0])
     _keep_old_log(case_dir)
     thermo = Thermo(start, info.steps.end, info.dt)
     attempt = {"started": now(), "mode": "resume" if point else "fresh",
-               "from_step": start, "np": watch.ranks, "host": socket.gethostname()}
+               "from_step": start, "np": watch.ranks, "grid": watch.grid[1],
+               "host": socket.gethostname()}
     t0 = time.monotonic()
     rc, out, why = _attempt(case_dir, variables, deck, watch.ranks, thermo, watch.deadline,
                             watch.stop, watch.progress_cb, watch.status, watch.log)

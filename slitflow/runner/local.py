@@ -18,7 +18,7 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from slitflow import liggghts
+from slitflow import liggghts, mpi_grid
 from slitflow.errors import SlitflowError
 from slitflow.folders import StudyFolder
 from slitflow.runner.backend import Backend, RunOptions, register_backend
@@ -91,6 +91,8 @@ class LocalBackend(Backend):
         jobs = options.jobs or max(1, cores() // options.ranks)
         measured = measured_minutes(options.archive)
         todo = with_work(todo, study_dir)
+        for c in todo:  # a rank count no grid fits stops the run before any case starts
+            mpi_grid.case_grid(StudyFolder(study_dir).folder(c).path, options.ranks)
         if options.order == "longest":
             todo = longest_first(todo, measured)
         if options.dry_run:

@@ -275,6 +275,13 @@ FIELDS: tuple[Field, ...] = (
       "same deck as the cases already run and archived."),
     F("run.neighbor_skin", "float", 0.2, "-", "Neighbour-list skin as a fraction of D.",
       lo=0.01, hi=2.0),
+    F("run.processor_grid", "str", "width", "-", "MPI processor grid of `slitflow run --np "
+      "K`: cut the width into K slabs (width: processors 1 K 1, the deck of every case before "
+      "it) or let the runner choose Px x Py x 1 from where the grains go and K (auto: "
+      "slitflow/mpi_grid.py; LIGGGHTS 3.8 cannot re-balance, so the cuts are even and fixed). "
+      "auto adds the -var px/py/pz lines to the deck and the model and choices to case.json "
+      "(derived.processor_grid); the grid of each run is in status.json.",
+      choices=("width", "auto")),
     # ---- output -------------------------------------------------------------------------
     F("output.dump_interval", "float", 0.5, "s", "Simulated time between particle dumps.",
       lo=0.0, lo_open=True),

@@ -11,8 +11,10 @@ import re
 import shutil
 from pathlib import Path
 
+from slitflow import mpi_grid
 from slitflow.atomic import atomic_write_text
 from slitflow.errors import SlitflowError
+from slitflow.folders import StudyFolder
 from slitflow.runner.backend import RunOptions
 from slitflow.runner.plan import Plan
 from slitflow.runner.slurm import client
@@ -71,6 +73,8 @@ def submit(study_dir: Path, study: dict, planned: Plan, options: RunOptions) -> 
     if not todo:
         record["message"] = "nothing to submit: every selected case is done or in Slurm"
         return record
+    for c in todo:  # a rank count no grid fits is refused before anything is written
+        mpi_grid.case_grid(StudyFolder(study_dir).folder(c).path, options.ranks)
     jobs = read_jobs(study_dir)
     n = max([int(j.get("n", 0)) for j in jobs] + [0]) + 1
     sdir = slurm_dir(study_dir)
