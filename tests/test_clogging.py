@@ -12,7 +12,7 @@ import pytest
 import statsmodels.api as sm
 from scipy import stats
 
-from slitflow.metrics import clogging, likelihood
+from slitflow.metrics import clogging, likelihood, survival
 
 
 def _synthetic(b0, b1, seed, reps=40, slope_coef=0.0, slopes=(0.0,)):
@@ -112,7 +112,7 @@ def test_prediction_band_contains_the_fit_and_stays_in_0_1():
 
 def test_kaplan_meier_matches_the_product_limit_by_hand():
     # clogs at 2, 5, 8; censored (still discharging, or drained) at 3 and 10
-    km = clogging.clog_survival(t_end=[20, 3, 20, 20, 10], t_clog=[2, np.nan, 5, 8, np.nan],
+    km = survival.clog_survival(t_end=[20, 3, 20, 20, 10], t_clog=[2, np.nan, 5, 8, np.nan],
                                 clogged=[True, False, True, True, False])
     assert km["time"].tolist() == [2.0, 5.0, 8.0]
     s1, s2, s3 = 4 / 5, 4 / 5 * 2 / 3, 4 / 5 * 2 / 3 * 1 / 2
@@ -132,7 +132,7 @@ def test_outcomes_and_cells_from_a_metrics_table():
         "t_clog": [5.0, None, 30.0, None, None, 1.0]})
     o = clogging.open_outcomes(df)
     assert o["case"].tolist() == list("abcd") and o["S_over_D"].tolist() == [2, 2, 3, 3]
-    cells = clogging.survival_per_cell(df)
+    cells = survival.survival_per_cell(df)
     assert set(cells) == {(30.0, 2.0), (30.0, 3.0)}
     assert cells[(30.0, 2.0)]["survival"].tolist() == [0.5]
     fits = clogging.fits_per_slope(df)

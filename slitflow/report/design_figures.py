@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from slitflow.metrics import clogging
+from slitflow.metrics import clogging, survival
 from slitflow.metrics.core import wilson_interval
 from slitflow.report.design import DesignTables
 from slitflow.report.figures import _save, plt
@@ -182,7 +182,7 @@ def fig_energy(cases: pd.DataFrame, out: Path) -> list[Path]:
 
 def fig_survival(metrics: pd.DataFrame, out: Path) -> list[Path]:
     """Kaplan-Meier P(not clogged at t) per (slope, S/D) cell; censored runs as ticks."""
-    cells = clogging.survival_per_cell(metrics)
+    cells = survival.survival_per_cell(metrics)
     o = clogging.open_outcomes(metrics)
     slopes = sorted({s for s, _ in cells}) or [float("nan")]
     fig, axes = plt.subplots(1, len(slopes), figsize=(4.2 * len(slopes), 3.4), squeeze=False,

@@ -57,7 +57,8 @@ import numpy as np
 
 from slitflow.io.dump.blocks import int_indices, parse_batch, parse_part, split_block
 from slitflow.io.dump.columns import dedupe, positions
-from slitflow.io.dump.paths import rank_siblings, resolve_dump_paths
+from slitflow.io.dump.paths import resolve_dump_paths
+from slitflow.io.dump.ranks import merge_ranks
 from slitflow.io.dump.scanner import FileScanner, open_raw, read_header
 from slitflow.io.errors import DumpFormatError
 from slitflow.io.formats import Format, sniff
@@ -95,38 +96,6 @@ class _Pending:
     error: DumpFormatError | None = None
     weight: int = 0  # parse jobs this frame accounts for in the in-flight limit
     frame: Frame | None = None  # already complete (VTK/STL files)
-
-
-def _merge(a: Frame, b: Frame) -> Frame:
-    """Two ranks' parts of one step as one frame."""
-    cols = {k: np.concatenate([a.columns[k], b.columns[k]]) for k in a.columns}
-    return Frame(timestep=a.timestep, natoms=a.natoms + b.natoms, box=a.box, columns=cols,
-                 boundary=a.boundary, tilt=a.tilt, time=a.time, source=a.source, line=a.line)
-
-
-def _merge_ranks(frames: Iterator[Frame]) -> Iterator[Frame]:
-    """Merge consecutive frames of the same step from files that differ only in the rank."""
-    held: Frame | None = None
-    while True:
-        try:
-            fr = next(frames)
-        except StopIteration:
-            break
-        except BaseException:
-            if held is not None:  # frames before a broken one come first, even on "raise"
-                yield held
-            raise
-        if (held is not None and fr.timestep == held.timestep and fr.source != held.source
-                and not fr.is_mesh and not held.is_mesh
-                and list(fr.columns) == list(held.columns)
-                and rank_siblings(held.source, fr.source)):
-            held = _merge(held, fr)
-            continue
-        if held is not None:
-            yield held
-        held = fr
-    if held is not None:
-        yield held
 
 
 class DumpReader:
@@ -173,7 +142,7 @@ class DumpReader:
         self._inflight = 0
 
     def __iter__(self) -> Iterator[Frame]:
-        return _merge_ranks(self._frames())
+        return merge_ranks(self._frames())
 
     def _frames(self) -> Iterator[Frame]:
         self.errors = []

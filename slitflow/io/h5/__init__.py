@@ -17,6 +17,7 @@ The layout is documented in ``docs/hdf5-layout.md``; in short::
     /sources/path, size, mtime_ns, errors   one row per dump file (for incremental updates)
 
 The code: :mod:`~slitflow.io.h5.write` (the writer, incremental and atomic),
+:mod:`~slitflow.io.h5.groups` (the tables, ``/sources`` and the flat ``case.json`` it writes),
 :mod:`~slitflow.io.h5.sources` (what changed since the last file),
 :mod:`~slitflow.io.h5.particles` (the ``/particles`` datasets), :mod:`~slitflow.io.h5.read`
 (the readers), :mod:`~slitflow.io.h5.layout` (names shared by all of them),
@@ -26,9 +27,10 @@ The code: :mod:`~slitflow.io.h5.write` (the writer, incremental and atomic),
 
 from __future__ import annotations
 
+from slitflow.io.h5.groups import flatten_params
 from slitflow.io.h5.layout import FORMAT, VERSION
 from slitflow.io.h5.read import iter_h5_frames, read_h5_table
-from slitflow.io.h5.write import H5Summary, flatten_params, write_case_h5, write_dump_h5
+from slitflow.io.h5.write import H5Summary, write_case_h5, write_dump_h5
 
 __all__ = [
     "FORMAT",

@@ -8,7 +8,6 @@ reader never sees half a file; frames of unchanged sources are copied from the o
 from __future__ import annotations
 
 import json
-import math
 import os
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -16,12 +15,17 @@ from pathlib import Path
 
 import h5py
 import numpy as np
-import pandas as pd
 
 from slitflow.atomic import atomic_write
-from slitflow.folders import CASE_FILES, CaseFolder, Derived, read_json_object
+from slitflow.folders import CASE_FILES, CaseFolder, read_json_object
 from slitflow.io.dump import Frame, iter_frames, resolve_dump_paths
 from slitflow.io.errors import DumpFormatError
+from slitflow.io.h5.groups import (
+    flatten_params,
+    resolve_timestep,
+    write_sources,
+    write_table,
+)
 from slitflow.io.h5.layout import FORMAT, VERSION
 from slitflow.io.h5.particles import ParticleSink, RowCache, copy_frames
 from slitflow.io.h5.sources import old_sources, rank_groups, stat
@@ -47,58 +51,6 @@ class H5Summary:
     def flagged(self) -> bool:
         """True if any source was corrupt or truncated (the frames before the error are kept)."""
         return bool(self.errors)
-
-
-def flatten_params(d: dict, prefix: str = "") -> dict[str, object]:
-    """Flatten nested ``case.json`` into HDF5-attribute-friendly ``{"a.b.c": value}``.
-
-    Numbers, strings and booleans stay as they are; lists of numbers become arrays; anything
-    else (``None``, mixed or nested lists) is stored as its JSON text.
-    """
-    out: dict[str, object] = {}
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(flatten_params(v, key + "."))
-        elif isinstance(v, bool | int | float | str) and not isinstance(v, type(None)):
-            out[key] = v
-        elif (isinstance(v, list) and v
-              and all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)):
-            out[key] = np.asarray(v, dtype=float)
-        else:
-            out[key] = json.dumps(v)
-    return out
-
-
-def _write_table(h5: h5py.File, name: str, df: pd.DataFrame | None, source: Path | None,
-                 compression: str | None) -> None:
-    g = h5.create_group(name)
-    if source is not None and source.exists():
-        size, mtime = stat(source)
-        g.attrs.update({"source": str(source), "source_size": size, "source_mtime_ns": mtime})
-    if df is None:
-        return
-    g.attrs["columns"] = " ".join(map(str, df.columns))
-    for c in df.columns:
-        a = df[c].to_numpy()
-        g.create_dataset(str(c), data=a, compression=compression if len(a) > 1024 else None)
-
-
-def _resolve_timestep(timestep: float | None, params: dict | None,
-                      series: pd.DataFrame | None) -> tuple[float, str]:
-    if timestep is not None:
-        return float(timestep), "argument"
-    dt = Derived.of(params).timestep if params else None
-    if isinstance(dt, int | float) and dt > 0:
-        return float(dt), "case.json"
-    if series is not None and {"step", "time"} <= set(series.columns):
-        s = series[series["step"] > 0]
-        if len(s):
-            ratio = (s["time"] / s["step"]).to_numpy()
-            med = float(np.median(ratio))
-            if med > 0 and np.allclose(ratio, med, rtol=1e-3):
-                return med, "series"
-    return math.nan, "none"
 
 
 @dataclass
@@ -175,7 +127,7 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
     table_errors: list[dict] = []
     series = _read_table(read_series, req.series_path, req, table_errors)
     passed = _read_table(read_passed, req.passed_path, req, table_errors)
-    dt, dt_source = _resolve_timestep(req.timestep, req.params, series)
+    dt, dt_source = resolve_timestep(req.timestep, req.params, series)
     created_parent = not req.out.parent.exists()
     req.out.parent.mkdir(parents=True, exist_ok=True)
     old_h5 = h5py.File(req.out, "r") if reusable else None
@@ -185,9 +137,9 @@ def _write(out: Path, dumps: list[Path], *, base: Path | None, series_path: Path
         with h5py.File(tmp, "w") as h5:
             _write_particles(h5, req, stats, old, reusable, old_h5, frames, summary)
             order = _write_frames(h5, frames, dt)
-            _write_sources(h5, frames.src_rows)
-            _write_table(h5, "series", series, req.series_path, req.compression)
-            _write_table(h5, "passed", passed, req.passed_path, req.compression)
+            write_sources(h5, frames.src_rows)
+            write_table(h5, "series", series, req.series_path, req.compression)
+            write_table(h5, "passed", passed, req.passed_path, req.compression)
             errors = frames.errors + table_errors
             _write_attrs(h5, req, dt, dt_source, errors, len(order))
             summary.n_frames = len(order)
@@ -307,16 +259,6 @@ def _write_frames(h5: h5py.File, frames: _Frames, dt: float) -> np.ndarray:
     fg.create_dataset("box", data=np.asarray(frames.boxes, dtype=float).reshape(-1, 3, 2)[order])
     fg.create_dataset("source", data=np.asarray(frames.sources, dtype=np.int32)[order])
     return order
-
-
-def _write_sources(h5: h5py.File, rows: list[tuple[str, int, int, str]]) -> None:
-    """``/sources``: one row per dump file (what the next write compares with)."""
-    sg = h5.create_group("sources")
-    sd = h5py.string_dtype()
-    sg.create_dataset("path", data=[r[0] for r in rows], dtype=sd)
-    sg.create_dataset("size", data=np.array([r[1] for r in rows], dtype=np.int64))
-    sg.create_dataset("mtime_ns", data=np.array([r[2] for r in rows], dtype=np.int64))
-    sg.create_dataset("errors", data=[r[3] for r in rows], dtype=sd)
 
 
 def _write_attrs(h5: h5py.File, req: _Request, dt: float, dt_source: str, errors: list[dict],
