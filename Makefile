@@ -59,9 +59,17 @@ docs: venv
 reports: venv
 	$(VENV)/bin/python -m slitflow.writeup --reports
 
+# The suite in two passes: everything not marked `serial` on TEST_WORKERS xdist workers (a file
+# per worker at a time, so each builds its own session fixtures and a file's module fixtures
+# once), then the `serial` tests alone (MPI, Slurm). Both passes run; either failing fails.
+TEST_WORKERS ?= auto
+
 test: deps test-debs
 	$(VENV)/bin/ruff check .
-	$(VENV)/bin/pytest -q -ra
+	status=0; \
+	$(VENV)/bin/pytest -q -ra -n $(TEST_WORKERS) --dist loadfile -m "not serial" || status=$$?; \
+	$(VENV)/bin/pytest -q -ra -m serial || status=$$?; \
+	exit $$status
 
 clean:
 	rm -rf $(VENV) runs

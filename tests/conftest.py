@@ -138,3 +138,16 @@ def paper_report(tmp_path_factory) -> Path:
     res = slitflow_cli("report", str(arch), "--out", str(base / "rep"), timeout=1800)
     assert res.returncode == 0, res.stderr
     return base / "rep"
+
+
+# ---- order: the slow files first ------------------------------------------------------------
+
+def pytest_collection_modifyitems(session, config, items):
+    """Files with a ``slow`` test first, each file's tests in their own order.
+
+    Under ``pytest -n N --dist loadfile`` a worker takes the next whole file when it is free,
+    in this order; a long file collected last would run alone at the end. Longest first keeps
+    the workers busy to the end (the greedy rule for scheduling jobs on N machines).
+    """
+    slow_files = {item.path for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.path not in slow_files)  # stable: file order kept

@@ -194,6 +194,7 @@ def check_dumps(work: Path, deck_text: str, tmp: Path, label: str) -> list[str]:
 
 @pytest.mark.skipif(not DECKS, reason="liggghts-doc is not installed (apt-get install "
                                       "liggghts-doc)")
+@pytest.mark.serial  # one deck runs on two MPI ranks, which spin while they wait
 def test_every_example_deck_converts(tmp_path, has_liggghts, capsys):
     table = ["| deck | dump | files | frames | rows per frame | result |",
              "|---|---|---|---|---|---|"]

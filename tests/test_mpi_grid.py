@@ -147,6 +147,7 @@ def _impulse(s: np.ndarray) -> float:
 
 
 @pytest.mark.liggghts
+@pytest.mark.serial  # two MPI ranks spin while they wait: no other test beside them
 def test_two_ranks_run_on_the_x_grid_and_agree_with_one_within_the_seed_spread(
         longflow, tmp_path):
     if shutil.which("mpirun") is None:

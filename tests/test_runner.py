@@ -143,6 +143,7 @@ def test_sink_deletes_grains_and_books_balance(tmp_path, has_liggghts):
     assert dump_ids(last) | set(passed) == set(range(1, 151))
 
 
+@pytest.mark.serial  # two MPI ranks spin while they wait: no other test beside them
 def test_run_case_np2_splits_along_y(smoke_copy, has_liggghts):
     if shutil.which("mpirun") is None:
         pytest.fail("mpirun missing: install openmpi-bin")
