@@ -129,15 +129,43 @@ def paper_subset(root: Path, cases: list[str], source: Path = PAPER_ARCHIVE) -> 
     return root
 
 
-@pytest.fixture(scope="session")
-def paper_report(tmp_path_factory) -> Path:
-    """The folder of ``slitflow report`` (tables, figures, report.md/html) of a few cases of
-    the reproduction archive (read-only)."""
-    base = tmp_path_factory.mktemp("paper_report")
+def built_once(tmp_path_factory, name: str, build) -> Path:
+    """``build(folder)`` into a fresh folder, once per test run: under pytest-xdist the
+    workers share one folder beside their own temporary roots, the first builds it under a
+    file lock and the others wait for it and use it (so it must be read-only for the tests).
+    Without xdist it is an ordinary session folder."""
+    import fcntl
+    import os
+
+    if "PYTEST_XDIST_WORKER" not in os.environ:
+        folder = tmp_path_factory.mktemp(name)
+        build(folder)
+        return folder
+    root = tmp_path_factory.getbasetemp().parent  # shared by the workers of this run
+    folder, done = root / name, root / f"{name}.done"
+    with open(root / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not done.exists():
+            shutil.rmtree(folder, ignore_errors=True)
+            folder.mkdir()
+            build(folder)
+            done.touch()
+    return folder
+
+
+def _build_paper_report(base: Path) -> None:
     arch = paper_subset(base / "arch", PAPER_REPORT_CASES)
     res = slitflow_cli("report", str(arch), "--out", str(base / "rep"), timeout=1800)
     assert res.returncode == 0, res.stderr
-    return base / "rep"
+
+
+@pytest.fixture(scope="session")
+def paper_report(tmp_path_factory) -> Path:
+    """The folder of ``slitflow report`` (tables, figures, report.md/html) of a few cases of
+    the reproduction archive (read-only; built once, also under xdist: it takes minutes)."""
+    if not (PAPER_ARCHIVE / "archive.json").is_file():
+        pytest.skip(f"the reproduction archive {PAPER_ARCHIVE.name} is not in this checkout")
+    return built_once(tmp_path_factory, "paper_report", _build_paper_report) / "rep"
 
 
 # ---- order: the slow files first ------------------------------------------------------------
