@@ -34,7 +34,6 @@ cut along x.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -242,8 +241,3 @@ def case_grid(case_dir, ranks: int) -> list[int]:
         No grid of ``ranks`` fits the case (the backends check before anything runs).
     """
     return run_variables(CaseFolder(case_dir).derived().processor_grid, ranks)[1]
-
-
-def speedup_bound(grid: Grid) -> float:
-    """The speed-up the cost model promises over one rank (``1 / cost``)."""
-    return 1.0 / grid.cost if grid.cost > 0 else math.inf
