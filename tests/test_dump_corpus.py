@@ -194,7 +194,6 @@ def check_dumps(work: Path, deck_text: str, tmp: Path, label: str) -> list[str]:
 
 @pytest.mark.skipif(not DECKS, reason="liggghts-doc is not installed (apt-get install "
                                       "liggghts-doc)")
-@pytest.mark.serial  # one deck runs on two MPI ranks, which spin while they wait
 def test_every_example_deck_converts(tmp_path, has_liggghts, capsys):
     table = ["| deck | dump | files | frames | rows per frame | result |",
              "|---|---|---|---|---|---|"]
@@ -208,8 +207,9 @@ def test_every_example_deck_converts(tmp_path, has_liggghts, capsys):
             continue
         table += check_dumps(work, text, tmp_path, rel)
     for rel, how in VARIANTS:
-        work, text = run_deck(rel, tmp_path, how)
-        table += check_dumps(work, text, tmp_path, f"{rel} {how}")
+        if how != "mpi2":  # test_the_per_rank_dump_of_two_ranks_converts, in the serial pass
+            work, text = run_deck(rel, tmp_path, how)
+            table += check_dumps(work, text, tmp_path, f"{rel} {how}")
     assert not set(SKIP) - set(DECKS), "a skipped deck is no longer shipped"
     report = "\n".join(table)
     with capsys.disabled():
@@ -217,6 +217,24 @@ def test_every_example_deck_converts(tmp_path, has_liggghts, capsys):
     if os.environ.get("SLITFLOW_CORPUS_TABLE"):
         Path(os.environ["SLITFLOW_CORPUS_TABLE"]).write_text(report + "\n")
     assert sum("ok" in r for r in table) >= 20
+
+
+@pytest.mark.skipif(not DECKS, reason="liggghts-doc is not installed")
+@pytest.mark.serial  # two MPI ranks spin while they wait: no other test beside them
+def test_the_per_rank_dump_of_two_ranks_converts(tmp_path, has_liggghts, capsys):
+    """The ``mpi2`` variants: a ``%`` dump written by two ranks, one file per rank and step,
+    read back as one frame per step (its row goes at the end of ``SLITFLOW_CORPUS_TABLE``)."""
+    rows = []
+    for rel, how in VARIANTS:
+        if how == "mpi2":
+            work, text = run_deck(rel, tmp_path, how)
+            rows += check_dumps(work, text, tmp_path, f"{rel} {how}")
+    with capsys.disabled():
+        print("\n" + "\n".join(rows))
+    if os.environ.get("SLITFLOW_CORPUS_TABLE"):
+        with open(os.environ["SLITFLOW_CORPUS_TABLE"], "a") as out:
+            out.write("\n".join(rows) + "\n")
+    assert rows and all("ok" in r for r in rows), rows
 
 
 @pytest.mark.skipif(not DECKS, reason="liggghts-doc is not installed")
