@@ -194,6 +194,10 @@ class Derived:
         An inflow release (``release.mode = "inflow"``, ``docs/inflow.md``): discharge,
         velocity, depth, Froude number and solid fraction at the inlet, the mass to deliver
         and the insertions; ``None`` for the released block.
+    processor_grid : mapping or None
+        The MPI grid model and the grids chosen for a few rank counts
+        (``run.processor_grid = "auto"``, :mod:`slitflow.mpi_grid`), ``None`` for the deck
+        that cuts the width.
 
     Notes
     -----
@@ -230,6 +234,7 @@ class Derived:
     barrier_pressure: Mapping | None = None
     free_field: Mapping | None = None
     inflow: Mapping | None = None
+    processor_grid: Mapping | None = None
     #: the keys the ``derived`` table held (what :meth:`missing` checks)
     present: frozenset = field(default=frozenset(), repr=False, compare=False)
 

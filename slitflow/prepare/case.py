@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from slitflow import __version__, liggghts, physics
+from slitflow import __version__, liggghts, mpi_grid, physics
 from slitflow.folders.case import CASE_FILES
 from slitflow.physics import GRAVITY
 from slitflow.prepare import deck, fingerprint
@@ -297,6 +297,18 @@ def _derived(case: dict, c: Case, dt: float, dt_how: str, ctx: dict, barrier: Ba
     if ctx["free_field"] is not None:  # no barrier: barrier is where it would stand
         derived["free_field"] = {k: ctx["free_field"][k] for k in ("lo", "hi", "length",
                                                                    "width", "radius")}
+    if c.run.processor_grid == "auto":  # the grains' regions the runner chooses the grid from
+        inflow = ctx["inflow"]
+        if inflow is not None:
+            mono = case["particles"]["distribution"] == "monodisperse"
+            d_max = c.particles.diameter if mono else grading.bounds(case["particles"])[1]
+        elif grains.diameters is not None:
+            d_max = float(np.max(grains.diameters))
+        else:
+            d_max = c.particles.diameter
+        derived["processor_grid"] = mpi_grid.record(mpi_grid.case_model(
+            c, ctx["gauge"]["x"], ctx["neighbor_skin"], d_max,
+            bed["lift"] if bed is not None else 0.0, inlet=inflow))
     if ctx["contacts"] is not None:  # output.contacts: what the deck dumps, column by column
         derived["contacts"] = ctx["contacts"]
     if ctx["barrier_pressure"] is not None:  # output.barrier_pressure: files and columns
