@@ -135,7 +135,8 @@ def read_contacts(case_dir: Path, step: int, record: dict, ids: np.ndarray, pos:
     name = lambda key: case_dir / record[key].replace("*", str(step))  # noqa: E731
     pair = _table(name("pairs"), record["pair_columns"])
     s1, e1, f1, k1 = _pairs(pair, record["pair_columns"], {"ids": ids, "radius": radius})
-    wall = _table(name("walls"), record["wall_columns"])
+    wall = (_table(name("walls"), record["wall_columns"]) if record.get("walls")
+            else np.empty((0, len(record["wall_columns"]))))  # a case without a barrier
     wc = {n: wall[:, k] for k, n in enumerate(record["wall_columns"])}
     s2 = np.column_stack([wc["cx"], wc["cy"], wc["cz"]])
     e2 = np.column_stack([wc["x"], wc["y"], wc["z"]])

@@ -38,15 +38,17 @@ def _planes(length: float, width: float, height: float, lid: bool) -> dict[str, 
 
 
 def contact_section(enabled: bool, length: float, width: float, height: float,
-                    lid: bool) -> dict | None:
+                    lid: bool, barrier: bool = True) -> dict | None:
     """The contact output's deck context and ``case.json`` record; ``None`` when it is off
-    (then the deck has not one line more)."""
+    (then the deck has not one line more). Without a barrier (a free-field companion) there
+    is no mesh wall for ``compute wall/gran/local``, which LIGGGHTS then refuses: ``walls`` is
+    ``None`` and the deck dumps the pairs and the plane walls only."""
     if not enabled:
         return None
     planes = _planes(length, width, height, lid)
     return {
         "pairs": CASE_FILES["contacts"],
-        "walls": CASE_FILES["wall_contacts"],
+        "walls": CASE_FILES["wall_contacts"] if barrier else None,
         "wall_forces": CASE_FILES["wall_forces"],
         "pair_columns": list(PAIR_COLUMNS),
         "wall_columns": list(WALL_COLUMNS),

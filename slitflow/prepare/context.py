@@ -219,7 +219,8 @@ def render_context(case: dict, dt: float, barrier: Barrier, resume: bool,
         "bed": None if bed is None else dict(first=bed["first_id"], last=bed["last_id"],
                                              lift=bed["lift"], dump=BED_DUMP),
         "grains": "all" if bed is None else "flow",
-        "contacts": contact_section(out.contacts, g.length, g.width, g.height, g.lid),
+        "contacts": contact_section(out.contacts, g.length, g.width, g.height, g.lid,
+                                    barrier=not is_free_field(c)),
         # a barrier-less companion has no barrier to take the load
         "barrier_pressure": pressure_section(out.barrier_pressure and not is_free_field(c),
                                              interval_steps(

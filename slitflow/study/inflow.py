@@ -254,8 +254,11 @@ def _stream_problems(study: dict) -> list[str]:
                         f"{at} (slope {slope:g} deg, v = {v:.4g} m/s) must lie in "
                         f"[{PHI_RANGE[0]:g}, {PHI_RANGE[1]:g}]; change the discharge, "
                         f"release.velocity (or froude) or release.depth"]
-    end = ps[-1].end
+    # the last packet is inserted up to one packet period (INSERTION_LENGTH_D D_max / v) late
+    v_min = min(velocity(r, s) for s in study["sweep"]["slopes"])
+    end = ps[-1].end + INSERTION_LENGTH_D * d_max(p) / v_min
     if end > study["run"]["end_time"]:
-        return [f"run.end_time = {study['run']['end_time']:g}: must be >= the inflow's end "
-                f"{end:g} s (the event must be delivered before the run stops)"]
+        return [f"run.end_time = {study['run']['end_time']:g}: must be >= {end:.4g} s, the "
+                f"inflow's end {ps[-1].end:g} s plus one packet period (the event must be "
+                f"delivered before the run stops)"]
     return []
