@@ -80,3 +80,27 @@ def test_boundingbox_files_are_skipped(data_case, tmp_path):
     res = convert(str(tmp_path / "particles_*"), "--to", "h5")
     assert res.returncode == 0, res.stderr
     assert "2 frames from 2 files" in res.stdout
+
+
+def test_compression_is_asked_for_and_changes_no_number(data_case, tmp_path):
+    import numpy as np
+
+    glob = str(data_case / "post/particles_*.dump")
+    for comp in ("none", "lzf", "gzip"):
+        res = convert(glob, "--to", "h5", "--out", str(tmp_path / comp), "--compression", comp)
+        assert res.returncode == 0, res.stderr
+    with h5py.File(tmp_path / "none/particles.h5") as plain, \
+            h5py.File(tmp_path / "lzf/particles.h5") as lzf, \
+            h5py.File(tmp_path / "gzip/particles.h5") as gz:
+        for name in plain["particles"]:
+            assert plain["particles"][name].compression is None
+            assert lzf["particles"][name].compression == "lzf"
+            assert gz["particles"][name].compression == "gzip"
+            np.testing.assert_array_equal(plain["particles"][name][...],
+                                          lzf["particles"][name][...])
+            np.testing.assert_array_equal(plain["particles"][name][...],
+                                          gz["particles"][name][...])
+    res = convert(glob, "--to", "pvd", "--out", str(tmp_path / "pv"), "--compression", "lzf")
+    assert res.returncode == 2 and res.stderr.count("\n") == 1
+    assert "--compression lzf" in res.stderr and "--to h5" in res.stderr
+    assert not (tmp_path / "pv").exists()

@@ -1,4 +1,4 @@
-"""``slitflow convert DUMP... --to h5|pvd [--out DIR] [--timestep DT]``.
+"""``slitflow convert DUMP... --to h5|pvd [--out DIR] [--timestep DT] [--compression C]``.
 
 A frame that cannot be read (a truncated or edited copy) is skipped with one
 ``skipped: FILE:LINE: reason`` line on stderr and the others are converted (exit 0);
@@ -37,6 +37,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
                    help="output folder (default: the folder of the first dump)")
     p.add_argument("--timestep", type=float, default=None, metavar="DT",
                    help="LIGGGHTS timestep [s]: time = step * DT (default: the step number)")
+    p.add_argument("--compression", choices=("none", "lzf", "gzip"), default="none",
+                   help="HDF5 compression of the particle datasets (--to h5 only; default none: "
+                        "lzf saves about a third of the file and doubles the time of a large "
+                        "conversion, docs/dump-formats.md)")
     p.add_argument("--strict", action="store_true",
                    help="fail (exit 2, nothing written) if any frame cannot be read, instead of "
                         "skipping it with a message")
@@ -59,8 +63,14 @@ def run(args: argparse.Namespace) -> int:
     except FileNotFoundError as exc:
         raise SlitflowIOError(str(exc)) from None
     out = args.out if args.out is not None else paths[0].parent
-    res = _convert(get_writer(args.to), paths, out, args.timestep,
-                   getattr(args, "strict", False))
+    writer = get_writer(args.to)
+    compression = getattr(args, "compression", "none")
+    compression = None if compression == "none" else compression
+    if compression is not None and compression not in writer.compressions:
+        raise SlitflowIOError(f"--compression {compression}: --to {args.to} writes "
+                              f"uncompressed files only (compression is for --to h5)")
+    res = _convert(writer, paths, out, args.timestep, getattr(args, "strict", False),
+                   compression)
     for note in res.notes:
         print(f"slitflow convert: note: {note}", file=sys.stderr)
     for p in res.problems:
@@ -74,12 +84,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _convert(writer: Format, paths: list[Path], out: Path, timestep: float | None,
-             strict: bool) -> WriteResult:
+             strict: bool, compression: str | None = None) -> WriteResult:
     """Write ``paths`` with ``writer``; with ``strict`` a skipped part, and always an output
     without frames, removes what was written and is an error."""
     before = set(out.iterdir()) if out.is_dir() else None
     try:
-        res = writer.write(paths, out, output_stem(paths[0]), timestep)
+        res = writer.write(paths, out, output_stem(paths[0]), timestep, compression)
     except OSError as exc:
         raise SlitflowIOError(f"{out}: {exc.strerror or exc}") from None
     except SlitflowIOError:

@@ -143,10 +143,14 @@ class Format:
         """The one frame of a whole file's bytes (formats with :attr:`one_frame_per_file`)."""
         raise NotImplementedError
 
+    #: the compressions :meth:`write` accepts (none: it writes uncompressed files only)
+    compressions: tuple[str, ...] = ()
+
     def write(self, dumps: Sequence[Path], out_dir: Path, stem: str,
-              timestep: float | None) -> WriteResult:
+              timestep: float | None, compression: str | None = None) -> WriteResult:
         """Convert the LIGGGHTS dumps ``dumps`` into ``out_dir`` (file names from ``stem``),
-        with time = step x ``timestep`` [s] (the step itself when ``None``). Frames that cannot
+        with time = step x ``timestep`` [s] (the step itself when ``None``), compressed with
+        ``compression`` (one of :attr:`compressions`; ``None`` uncompressed). Frames that cannot
         be read are skipped and listed in :attr:`WriteResult.problems`."""
         raise UnknownFormatError(f"format {self.name!r} cannot be written "
                                  f"(writable: {', '.join(writable_names())})")

@@ -38,11 +38,14 @@ class H5(Format):
 
         return iter_h5_frames(path)
 
+    compressions = ("lzf", "gzip")
+
     def write(self, dumps: Sequence[Path], out_dir: Path, stem: str,
-              timestep: float | None) -> WriteResult:
+              timestep: float | None, compression: str | None = None) -> WriteResult:
         from slitflow.io.h5.write import write_dump_h5
 
-        res = write_dump_h5(dumps, out_dir / f"{stem}.h5", timestep=timestep, on_error="ignore")
+        res = write_dump_h5(dumps, out_dir / f"{stem}.h5", timestep=timestep, on_error="ignore",
+                            compression=compression)
         return WriteResult(res.path, res.n_frames, tuple(_problem(e) for e in res.errors),
                            tuple(res.notes))
 

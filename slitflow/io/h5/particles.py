@@ -41,7 +41,8 @@ class ParticleSink:
             shape = (0, 3) if len(cols) == 3 else (0,)
             self.g.create_dataset(ds, shape=shape, maxshape=(None,) + shape[1:], dtype=dt,
                                   chunks=(CHUNK_ROWS,) + shape[1:],
-                                  compression=self.compression)
+                                  compression=self.compression,
+                                  shuffle=self.compression is not None)
             self.g[ds].attrs["columns"] = " ".join(cols)
             self.buf[ds] = []
 
@@ -72,7 +73,8 @@ class ParticleSink:
         for ds in self.plan:
             d = self.g[ds]
             d.resize(new, axis=0)
-            d[self.rows:new] = np.concatenate(self.buf[ds])
+            parts = self.buf[ds]  # one frame of a million grains is a block by itself
+            d[self.rows:new] = parts[0] if len(parts) == 1 else np.concatenate(parts)
             self.buf[ds] = []
         self.rows, self.pending = new, 0
 

@@ -70,7 +70,7 @@ class Pvd(Format):
         return text.startswith(b"<?xml") and b'<VTKFile type="Collection"' in text
 
     def write(self, dumps: Sequence[Path], out_dir: Path, stem: str,
-              timestep: float | None) -> WriteResult:
+              timestep: float | None, compression: str | None = None) -> WriteResult:
         from slitflow.io.dump.reader import iter_frames
         from slitflow.io.vtk.pvd import write_pvd
 
