@@ -24,6 +24,7 @@ REPORTS: dict[str, list[str]] = {
     "replicates": [f"{R}/replicates", "--pool", f"{R}/paper"],
     "packing_settled": [f"{R}/packing_settled", "--baseline", f"{R}/paper"],
     "packing_settled20": [f"{R}/packing_settled20", "--baseline", f"{R}/paper"],
+    "packing_seed2": [f"{R}/packing_seed2", "--baseline", f"{R}/paper"],
     "multislit_sp05": [f"{R}/multislit_sp05", "--baseline", f"{R}/paper"],
     "multislit_sp10": [f"{R}/multislit_sp10", "--baseline", f"{R}/paper"],
     "graded40": [f"{R}/graded40"],
