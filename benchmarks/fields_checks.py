@@ -10,9 +10,14 @@ on a cell edge):
 * mass and momentum: the grid integrals over the grains' totals;
 * the bed: the bed-normal stress over ``g cos(theta) int rho dz`` (``normal_weight``), mean
   over the columns whose depth exceeds 2 D50 (the deposit);
+* the bed as a whole: the bed-normal stress summed over the bed, over the floor's own force on
+  the grains (the ``store_force`` vectors of ``post/wall_forces_<step>.dump``), and that force
+  over the weight's bed-normal part ``M g cos(theta)`` (a barrier's face friction moves load
+  onto or off the bed, so a deposit against a barrier need not be 1 there);
 * the barrier: ``sigma_xx`` summed over the column of cells touching the barrier's upstream
   face times the cell area, over LIGGGHTS' own barrier force ``fx`` (``fix
-  mesh/surface/stress``, the series row of the same step).
+  mesh/surface/stress``, the series row nearest the frame's step: the same step when the dump
+  interval is a multiple of the series', else at most half a series interval away).
 
 Prints a Markdown table (one row per case); ``--json`` writes the numbers. Full-scale cases
 take tens of seconds each (their contact files are tens of MB a frame).
@@ -59,14 +64,29 @@ def check(case: Path, kernel: str, width_d: float, time: str) -> dict:
     fx = float("nan")
     if (case / "post" / "series.txt").is_file():
         series = read_series(case / "post" / "series.txt")
-        row = series.loc[series["step"] == fs.steps[0]]
-        fx = float(row["fx"].iloc[0]) if len(row) else fx
+        k = int(np.argmin(np.abs(series["step"].to_numpy() - fs.steps[0])))
+        fx = float(series["fx"].iloc[k])  # the series row nearest the frame (a deposit at rest)
+    # the bed's whole load, against the floor's own force on the grains (store_force) and
+    # the bed-normal weight: a barrier's face friction moves load onto or off the bed
+    width = float(src.params.geometry.width)
+    bed_total = float(np.nansum(fs.columns["bed_normal_stress"][0][:, 0]) * g.cell[0] * width)
+    weight_total = float(np.nansum(fs.columns["normal_weight"][0][:, 0]) * g.cell[0] * width)
+    floor = float("nan")
+    wf = case / "post" / f"wall_forces_{fs.steps[0]}.dump"
+    if wf.is_file():
+        from slitflow.io import read_frames
+
+        cols = read_frames(wf)[0].columns
+        floor = float(np.sum(cols["f_force_wall_floor[3]"]))
     return {"case": src.case_id, "time_s": float(fs.times[0]), "kernel": kernel, "width_m": w,
             "grid_mass_ratio": float(mass), "momentum_rel_err": mom_err,
             "deposit_columns": int(deep.sum()),
             "bed_over_weight": float(bed.mean() / weight.mean()) if deep.any() else float("nan"),
             "barrier_sigma_xx_N": force, "barrier_fx_N": fx,
-            "barrier_ratio": force / fx if fx else float("nan")}
+            "barrier_ratio": force / fx if fx else float("nan"),
+            "bed_total_N": bed_total, "floor_force_N": floor, "weight_normal_N": weight_total,
+            "bed_over_floor": bed_total / floor if floor else float("nan"),
+            "floor_over_weight": floor / weight_total if weight_total else float("nan")}
 
 
 def main() -> None:
@@ -79,12 +99,14 @@ def main() -> None:
     args = ap.parse_args()
     rows = [check(c, args.kernel, args.width_d, args.time) for c in args.cases]
     print("| case | t [s] | kernel, w [m] | grid mass / grains' | momentum error | "
-          "bed-normal stress / weight (columns) | barrier: int sigma_xx / fx |")
-    print("|---|---|---|---|---|---|---|")
+          "bed-normal stress / weight (columns) | bed's load / floor force | floor force / "
+          "weight's normal part | barrier: int sigma_xx / fx |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['case']} | {r['time_s']:.2f} | {r['kernel']}, {r['width_m']:g} | "
               f"{r['grid_mass_ratio']:.4f} | {r['momentum_rel_err']:.1e} | "
               f"{r['bed_over_weight']:.3f} ({r['deposit_columns']}) | "
+              f"{r['bed_over_floor']:.3f} | {r['floor_over_weight']:.3f} | "
               f"{r['barrier_sigma_xx_N']:.0f} / {r['barrier_fx_N']:.0f} N = "
               f"{r['barrier_ratio']:.3f} |")
     if args.json:

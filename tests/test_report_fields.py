@@ -44,21 +44,22 @@ def test_a_case_folder_fields_file_gives_the_statics_row_and_a_four_panel_figure
         t_last = float(ds["time"][-1])
         last = ds.isel(time=-1)
         weight = np.asarray(last["normal_weight"])
+        bed = np.asarray(last["bed_normal_stress"])
         deep = (np.asarray(last["depth"]) >= 2 * ds.attrs["d50_m"]) & (weight > 0)
-        want = np.asarray(last["bed_normal_stress"])[deep] / weight[deep]
+        want = bed[deep].sum() / weight[deep].sum()
         assert "approach_x_m" in ds.attrs and "barrier_x_m" in ds.attrs
     metrics = pd.DataFrame({"case": ["theta40_closed"], "design_time": [t_last]})
     records, figures = fields_figures(files, metrics, tmp_path / "figures")
     (rec,) = records
     assert rec.contact_stress and rec.note is None
-    np.testing.assert_allclose(np.sort(rec.statics), np.sort(want[np.isfinite(want)]))
-    assert rec.statics.size > 0
+    assert rec.statics.shape[1] > 0 and np.isfinite(want)
+    assert rec.statics_ratio == pytest.approx(want, rel=1e-12)
     png = figures["Fields of theta40_closed"][0]
     assert png.is_file() and _ink(png) > 0.05
     lines = "\n".join(markdown_section(records, tmp_path))
     assert "## Fields" in lines
     assert f"| theta40_closed | {contact_fields.as_posix()} | 2 | lucy, 0.1 | yes | " \
-           f"{np.median(rec.statics):.3f}" in lines
+           f"{want:.3f} (columns " in lines
     assert "![Fields of theta40_closed](figures/fig_fields_theta40_closed.png)" in lines
 
 

@@ -21,8 +21,9 @@ Panel A is left empty, with the reason, when no frame lies within
 :data:`PROFILE_TOLERANCE_S` of t* (an archived case file has its last frame only).
 
 Its table gives per case the frames, the kernel and width, whether the contact stress is in,
-and the statics ratio bed-normal stress / normal weight over the deposit's columns deeper than
-two D50 in the last frame (median and range). A file that cannot be read is a note of the
+and the statics ratio: the bed-normal stress summed over the deposit's columns deeper than two
+D50 in the last frame over their normal weight summed (and the range of the columns'
+ratios). A file that cannot be read is a note of the
 report, never a stopped report.
 """
 
@@ -58,18 +59,26 @@ class FieldsCase:
     kernel: str
     width: float
     contact_stress: bool
-    statics: np.ndarray = field(default_factory=lambda: np.array([]))
+    statics: np.ndarray = field(default_factory=lambda: np.empty((2, 0)))  # bed, weight [Pa]
     figure: list[Path] = field(default_factory=list)
     note: str | None = None
 
     @property
+    def statics_ratio(self) -> float:
+        """The deposit's bed load over its weight's bed-normal part: sum over sum."""
+        bed, weight = self.statics
+        return float(bed.sum() / weight.sum()) if weight.size else math.nan
+
+    @property
     def statics_text(self) -> str:
-        s = self.statics[np.isfinite(self.statics)]
+        bed, weight = self.statics
         if not self.contact_stress:
             return "no contact stress"
-        if s.size == 0:
+        if weight.size == 0:
             return f"no column deeper than {DEPOSIT_DEPTH_D:g} D50"
-        return f"{np.median(s):.3f} ({s.min():.3f}-{s.max():.3f}, {s.size} columns)"
+        r = bed / weight
+        return (f"{self.statics_ratio:.3f} (columns {r.min():.2f}-{r.max():.2f}, "
+                f"{r.size} columns)")
 
 
 def find_field_files(root: Path, case_dirs: dict[str, Path] | None = None) -> dict[str, Path]:
@@ -96,13 +105,14 @@ def _xz(ds):
 
 
 def _statics(ds, d50: float) -> np.ndarray:
-    """Bed-normal stress over normal weight in the last frame, per column deeper than
-    :data:`DEPOSIT_DEPTH_D` D50."""
+    """``(2, n)``: the bed-normal stress and the normal weight [Pa] in the last frame of the
+    columns deeper than :data:`DEPOSIT_DEPTH_D` D50."""
     last = ds.isel(time=-1)
     depth = np.asarray(last["depth"])
     weight = np.asarray(last["normal_weight"])
-    deep = np.isfinite(depth) & (depth >= DEPOSIT_DEPTH_D * d50) & (weight > 0)
-    return np.asarray(last["bed_normal_stress"])[deep] / weight[deep]
+    bed = np.asarray(last["bed_normal_stress"])
+    deep = np.isfinite(depth) & (depth >= DEPOSIT_DEPTH_D * d50) & (weight > 0) & np.isfinite(bed)
+    return np.vstack([bed[deep], weight[deep]])
 
 
 def summarise(case: str, path: Path) -> tuple[FieldsCase | None, object]:
@@ -227,8 +237,9 @@ def markdown_section(records: list[FieldsCase], root: Path) -> list[str]:
     out = ["", "## Fields", "",
            "Coarse-grained fields (`slitflow fields`, docs/fields.md) of the cases that have a "
            "fields file. Statics: the bed-normal stress over the weight of the column above it "
-           f"in the last frame, over the columns deeper than {DEPOSIT_DEPTH_D:g} D50 (median, "
-           "range); 1 for a deposit at rest on the bed.", "",
+           f"in the last frame, summed over the columns deeper than {DEPOSIT_DEPTH_D:g} D50 (and "
+           "the range of the columns' own ratios): 1 for a uniform layer at rest; a barrier's "
+           "face friction moves load onto or off the bed, and arching moves it along x.", "",
            "| case | file | frames | kernel, w [m] | contact stress | statics |",
            "|---|---|---|---|---|---|"]
     for r in records:
