@@ -188,6 +188,7 @@ def test_settled_case_time_starts_at_the_gate_removal(settled_ran):
 
 
 @pytest.mark.liggghts
+@pytest.mark.serial  # it signals the runner at moments of a live run: a loaded worker misses them
 def test_settled_case_interrupted_while_settling_and_while_flowing_resumes(tmp_path,
                                                                          has_liggghts):
     study = prepared_study(tmp_path, "smokesettledlong", SETTLED.format(name="smokesettledlong")
