@@ -216,8 +216,7 @@ def spread(points: np.ndarray, values: np.ndarray, grid: Grid, kernel: Kernel, w
     """
     points = np.asarray(points, dtype=float).reshape(-1, 3)
     values = np.asarray(values, dtype=float)
-    values = values.reshape(len(points), values.shape[-1] if values.ndim > 1 else -1) \
-        if len(points) else values.reshape(0, values.shape[-1] if values.ndim > 1 else 1)
+    values = values.reshape(len(points), values.shape[-1] if values.ndim > 1 else 1)
     nq = values.shape[1]
     lay = _Layout(grid, kernel, w)
     keep = lay.reachable(points)

@@ -300,8 +300,7 @@ def _derived(case: dict, c: Case, dt: float, dt_how: str, ctx: dict, barrier: Ba
     if c.run.processor_grid == "auto":  # the grains' regions the runner chooses the grid from
         inflow = ctx["inflow"]
         if inflow is not None:
-            mono = case["particles"]["distribution"] == "monodisperse"
-            d_max = c.particles.diameter if mono else grading.bounds(case["particles"])[1]
+            d_max = inflow_spec.d_max(case["particles"])
         elif grains.diameters is not None:
             d_max = float(np.max(grains.diameters))
         else:

@@ -250,7 +250,8 @@ def _fields(rep: ReportResult, folder: Path) -> list:
     dirs = None if rep.archive else {cid: f.path for cid, f in
                                      StudyFolder(rep.study_dir).folders_by_id().items()}
     files = find_field_files(rep.study_dir, dirs)
-    files = {cid: p for cid, p in files.items() if cid in set(rep.metrics["case"])}
+    cases = set(rep.metrics["case"])
+    files = {cid: p for cid, p in files.items() if cid in cases}
     return fields_figures(files, rep.metrics, folder)[0] if files else []
 
 

@@ -169,10 +169,10 @@ def _pressure(frame) -> tuple[np.ndarray, str]:
     return trace / 3.0, "(D) kinetic pressure only (no contact output)"
 
 
-def _map_panel(fig, ax, xz, name: str, label: str, title: str) -> None:
+def _map_panel(fig, ax, xz, values: np.ndarray, label: str, title: str) -> None:
+    """``values`` of the last frame over x and z."""
     last = xz.isel(time=-1)
     x, z = np.asarray(last["x"]), np.asarray(last["z"])
-    values = np.asarray(last[name]) if name != "pressure" else _pressure(last)[0]
     mesh = ax.pcolormesh(x, z, values, shading="nearest", cmap="viridis")
     fig.colorbar(mesh, ax=ax, label=label)
     bx = xz.attrs.get("barrier_x_m")
@@ -202,8 +202,11 @@ def draw_case(rec: FieldsCase, xz, t_star: float):
     """The four panels of one case (module docstring)."""
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), gridspec_kw={"width_ratios": [2, 3]})
     _profile_panel(axes[0, 0], xz, t_star)
-    _map_panel(fig, axes[0, 1], xz, "solid_fraction", "solid fraction [-]", "(B) solid fraction")
-    _map_panel(fig, axes[1, 1], xz, "pressure", "pressure [Pa]", _pressure(xz.isel(time=-1))[1])
+    last = xz.isel(time=-1)
+    _map_panel(fig, axes[0, 1], xz, np.asarray(last["solid_fraction"]), "solid fraction [-]",
+               "(B) solid fraction")
+    pressure, title = _pressure(last)
+    _map_panel(fig, axes[1, 1], xz, pressure, "pressure [Pa]", title)
     if "normal_weight" in xz:
         _bed_panel(axes[1, 0], xz)
     fig.suptitle(f"Fields of {rec.case} ({rec.kernel} kernel, w = {rec.width:g} m)")
