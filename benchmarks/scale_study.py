@@ -3,6 +3,11 @@
     python benchmarks/scale_study.py [--sizes 1e4 1e5 1e6] [--steps 400] [--frames 20]
                                      [--np 1 2] [--out runs/scale] [--json F]
 
+With ``--json F`` the rows of ``F`` are kept and each size measured replaces its row, so the
+sizes can be measured in separate runs and tabled together; ``--stages report archive`` (any
+of the stages after the run) measures those again on the run folders an earlier call left
+under ``--out``.
+
 How the set-up is scaled: the same grain (D = 0.1 m, Table 1's contacts, so the same timestep
 and the same contact physics) in a larger block and channel. The released block's length and
 width grow by ``s = sqrt(N / 7640)`` (its height, the channel's height and the lid stay Table
@@ -109,39 +114,66 @@ def loop_rate(log: Path) -> float:
     return int(s) / float(t)
 
 
-def one_size(n: int, args, out: Path) -> dict:
+#: The stages after the run, which read the first ``--np``'s run folder.
+POST_STAGES = ("convert_h5", "convert_pvd", "report", "archive", "fields")
+
+
+#: What each post-run stage writes under the size's folder (removed before it runs again).
+OUTPUTS = {"convert_h5": ("h5",), "convert_pvd": ("pvd",), "report": ("report",),
+           "archive": ("archive",), "fields": ("fields.nc", "fields.pvd", "fields")}
+
+
+def _post_stage(stage: str, base: Path, ran: Path, case: str) -> dict:
+    dumps = str(ran / case / "post" / "particles_*.dump")
+    for name in OUTPUTS[stage]:
+        target = base / name
+        if target.is_dir():
+            shutil.rmtree(target)
+        elif target.exists():
+            target.unlink()
+    if stage == "convert_h5":
+        return measured(slitflow("convert", dumps, "--to", "h5", "--out", str(base / "h5")))
+    if stage == "convert_pvd":
+        return measured(slitflow("convert", dumps, "--to", "pvd", "--out", str(base / "pvd")))
+    if stage == "report":
+        return measured(slitflow("report", str(ran), "--out", str(base / "report")))
+    if stage == "archive":
+        m = measured(slitflow("archive", str(ran), "--out", str(base / "archive")))
+        m["size_mb"] = sum(f.stat().st_size for f in (base / "archive").rglob("*")
+                           if f.is_file()) / 1e6
+        return m
+    return measured(slitflow("fields", str(ran / case), "--dims", "xz", "--times", "last",
+                             "--out", str(base / "fields.nc")))
+
+
+def one_size(n: int, args, out: Path, old: dict | None = None) -> dict:
+    """Every stage of one size; with ``--stages`` only those, the rest kept from ``old`` (the
+    run folders of an earlier call must then be there)."""
     base = out / f"n{n}"
-    shutil.rmtree(base, ignore_errors=True)
-    base.mkdir(parents=True)
     text, count = study_text(n, args.steps, args.frames)
-    (base / "study.toml").write_text(text)
-    row: dict = {"grains": count}
-    row["prepare"] = measured(slitflow("prepare", str(base / "study.toml"), "--out",
-                                       str(base / "study")))
-    settled, _ = study_text(n, args.steps, args.frames, packing="settled")
-    (base / "settled.toml").write_text(settled)
-    row["prepare_settled"] = measured(slitflow("prepare", str(base / "settled.toml"), "--out",
-                                               str(base / "settled")))
+    row: dict = dict(old or {}, grains=count)
+    if args.stages is None:
+        shutil.rmtree(base, ignore_errors=True)
+        base.mkdir(parents=True)
+        (base / "study.toml").write_text(text)
+        row["prepare"] = measured(slitflow("prepare", str(base / "study.toml"), "--out",
+                                           str(base / "study")))
+        settled, _ = study_text(n, args.steps, args.frames, packing="settled")
+        (base / "settled.toml").write_text(settled)
+        row["prepare_settled"] = measured(slitflow("prepare", str(base / "settled.toml"),
+                                                   "--out", str(base / "settled")))
     study = base / "study"
-    case = next(p for p in study.iterdir() if (p / "in.slitflow").is_file())
-    for ranks in args.np:
-        copy = base / f"np{ranks}"
-        shutil.copytree(study, copy)
-        row[f"run_np{ranks}"] = measured(slitflow("run", str(copy), "--np", str(ranks),
-                                                  "--jobs", "1"))
-        row[f"run_np{ranks}"]["steps_per_s"] = loop_rate(copy / case.name / "log.liggghts")
+    case = next(p for p in study.iterdir() if (p / "in.slitflow").is_file()).name
+    if args.stages is None:
+        for ranks in args.np:
+            copy = base / f"np{ranks}"
+            shutil.copytree(study, copy)
+            row[f"run_np{ranks}"] = measured(slitflow("run", str(copy), "--np", str(ranks),
+                                                      "--jobs", "1"))
+            row[f"run_np{ranks}"]["steps_per_s"] = loop_rate(copy / case / "log.liggghts")
     ran = base / f"np{args.np[0]}"
-    dumps = str(ran / case.name / "post" / "particles_*.dump")
-    row["convert_h5"] = measured(slitflow("convert", dumps, "--to", "h5", "--out",
-                                          str(base / "h5")))
-    row["convert_pvd"] = measured(slitflow("convert", dumps, "--to", "pvd", "--out",
-                                           str(base / "pvd")))
-    row["report"] = measured(slitflow("report", str(ran), "--out", str(base / "report")))
-    row["archive"] = measured(slitflow("archive", str(ran), "--out", str(base / "archive")))
-    row["archive"]["size_mb"] = sum(f.stat().st_size for f in (base / "archive").rglob("*")
-                                    if f.is_file()) / 1e6
-    row["fields"] = measured(slitflow("fields", str(ran / case.name), "--dims", "xz",
-                                      "--times", "last", "--out", str(base / "fields.nc")))
+    for stage in args.stages or POST_STAGES:
+        row[stage] = _post_stage(stage, base, ran, case)
     return row
 
 
@@ -184,14 +216,21 @@ def main() -> None:
     ap.add_argument("--np", nargs="+", type=int, default=[1, 2])
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "scale")
     ap.add_argument("--json", type=Path)
+    ap.add_argument("--stages", nargs="+", choices=POST_STAGES,
+                    help="measure only these stages again, on the run folders of an earlier "
+                         "call (kept under --out), keeping the other figures of --json")
     args = ap.parse_args()
-    rows = []
+    rows = json.loads(args.json.read_text()) if args.json and args.json.is_file() else []
     for n in args.sizes:
-        rows.append(one_size(int(n), args, args.out))
-        print(f"N = {rows[-1]['grains']}: done", file=sys.stderr)
+        count = study_text(int(n), args.steps, args.frames)[1]
+        old = next((r for r in rows if r["grains"] == count), None)
+        row = one_size(int(n), args, args.out, old)
+        rows = sorted([r for r in rows if r["grains"] != row["grains"]] + [row],
+                      key=lambda r: r["grains"])
+        if args.json:  # after each size, so a later size that fails keeps the earlier ones
+            args.json.write_text(json.dumps(rows, indent=1))
+        print(f"N = {row['grains']}: done", file=sys.stderr)
     print(table(rows))
-    if args.json:
-        args.json.write_text(json.dumps(rows, indent=1))
 
 
 if __name__ == "__main__":

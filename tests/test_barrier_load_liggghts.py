@@ -143,3 +143,41 @@ def test_case_with_the_option_but_no_files_is_flagged(pressure_study, tmp_path):
     assert all(np.isnan(r.row[k]) for k in LOAD_COLUMNS)
     assert "barrier load: no post/barrier_contacts_*.dump" in r.row["flags"]
     assert not np.isnan(r.row["F_max_N"])
+
+
+def test_archive_keeps_the_load_table(pressure_study, tmp_path):
+    """An archive of the cases gives the run folder's load columns (to the compact precision)
+    and the same figures, with none of the 100-odd load files: the table is in the case file."""
+    import h5py
+
+    from slitflow.archive.layout import case_file, read_case_file
+    from slitflow.archive.write import archive_study
+    from slitflow.metrics.case import metrics_from_tables
+    from slitflow.report.load import load_figures
+
+    out = tmp_path / "archive"
+    archive_study(pressure_study, out, only=CASES)
+    folder = {name: case_metrics(pressure_study / name) for name in CASES}
+    stored = {name: metrics_from_tables(read_case_file(case_file(out, name), name))
+              for name in CASES}
+    for name in CASES:
+        a, b = folder[name], stored[name]
+        assert b.load is not None and b.load.peak is not None
+        for k in LOAD_COLUMNS:
+            assert b.row[k] == pytest.approx(a.row[k], rel=1e-5, abs=1e-6, nan_ok=True), \
+                (name, k)
+        assert np.isfinite(b.row["hF_peak"]) and b.row["load_F_peak"] > 0
+        np.testing.assert_array_equal(b.load.step, a.load.step)
+        np.testing.assert_array_equal(b.load.grid.solid, a.load.grid.solid)
+        np.testing.assert_allclose(b.load.peak.pmap, a.load.peak.pmap,
+                                   atol=1e-5 * np.nanmax(np.abs(a.load.peak.pmap)))
+    figs = load_figures(stored, tmp_path / "figs")
+    assert sorted(p[0].name for p in figs.values()) == [f"load_{n}.png" for n in sorted(CASES)]
+    assert all(p[0].stat().st_size > 10_000 for p in figs.values())
+    # a damaged load group is a flag of that case, not a failure of the archive
+    path = case_file(out, CASES[0])
+    with h5py.File(path, "a") as h5:
+        del h5["load/grid/solid"]
+    t = read_case_file(path, CASES[0])
+    assert t.load is None
+    assert any(f.startswith("archive barrier load unreadable") for f in t.flags)

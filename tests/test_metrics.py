@@ -245,3 +245,14 @@ def test_real_smoke_closed_case_retains_everything(smoke_ran):
     assert abs(op["mass_balance_error"]) < grain
     assert 0 <= op["pct_not_retained"] <= 100
     assert op["F_over_F0"] == pytest.approx(op["F_max_N"] / row["F_max_N"])
+
+
+def test_moving_average_window_longer_than_the_series():
+    """A window wider than a short series (a run of a few hundred steps) averages over the
+    whole series and still gives one value per sample."""
+    t = np.arange(20) * 1e-3
+    y = np.arange(20, dtype=float)
+    out = core.moving_average(t, y, 0.05)  # 51 samples asked, 20 there
+    assert out.shape == y.shape
+    assert out[9] == pytest.approx(y[:19].mean())  # centred window of 19 samples
+    assert out[0] == pytest.approx(y[:10].mean())

@@ -7,6 +7,7 @@
     DIR/study.toml          the resolved study file, when the run folder had one
     DIR/metrics.csv         the metrics of every archived case, rewritten by each update
     DIR/cases/<id>.h5       one case: attributes + /series /passed /frames /final /inputs
+                            (+ /load with output.barrier_pressure: slitflow.archive.load)
 
 Why the precision rule: a 100 s series every 5 ms of a full-scale case is ~20000 rows x ~22
 columns; stored as float64 its noisy force columns barely compress (deflate cannot predict
@@ -35,6 +36,7 @@ import numpy as np
 import pandas as pd
 
 from slitflow.archive.inputs import put_decks
+from slitflow.archive.load import get_load, put_load
 from slitflow.archive.validate import checked_attrs
 from slitflow.folders import STUDY_FILES, FolderError, parse_json_object
 from slitflow.metrics.tables import (
@@ -213,6 +215,7 @@ def write_case_file(path: Path, t: CaseTables, *, precision: str, fingerprint: d
             g.attrs["columns"] = json.dumps(list(t.final.columns))
             for k, v in t.final.columns.items():
                 _put(g, k, v, precision)
+        put_load(h5, t.load, lambda g, name, v, exact=False: _put(g, name, v, precision, exact))
 
 
 def _open(path: Path) -> h5py.File:
@@ -313,3 +316,7 @@ def _read_tables(h5: h5py.File, t: CaseTables, state: str) -> None:
                                  {c: _get(g[c]) for c in json.loads(g.attrs["columns"])})
         except _DAMAGE as exc:
             t.flags.append(f"archive last frame unreadable: {exc}")
+    try:
+        t.load = get_load(h5, _get)
+    except _DAMAGE as exc:
+        t.flags.append(f"archive barrier load unreadable: {exc}")

@@ -1,10 +1,10 @@
 """``slitflow archive runs/NAME --out DIR``: write or update an archive from a study folder.
 
 Incremental: each case file records a fingerprint of its sources (size and mtime of case.json,
-status.json, the series, passed and dump files, the LIGGGHTS log) and of the table settings; a
-case whose fingerprint is unchanged is not rewritten. Merging: cases the archive holds but the
-study folder does not (or holds only unfinished, with the same inputs) are kept, so the results
-of several run folders of one study accumulate in one archive.
+status.json, the series, passed, dump and barrier-load files, the LIGGGHTS log) and of the
+table settings; a case whose fingerprint is unchanged is not rewritten. Merging: cases the
+archive holds but the study folder does not (or holds only unfinished, with the same inputs)
+are kept, so the results of several run folders of one study accumulate in one archive.
 
 Atomic: every file is written to a temp name in its final folder and moved into place with
 :func:`os.replace`; ``archive.json`` is rewritten after each case, so an interrupted archive is a
@@ -62,6 +62,9 @@ from slitflow.metrics.tables import (
 SOURCES = tuple(CASE_FILES[k] for k in ("case_json", "status", "liggghts_log", "out", "series",
                                          "passed_particles"))
 
+#: The barrier-load output (``output.barrier_pressure``: contacts dumps and mesh VTK files),
+#: part of the fingerprint because the archive keeps its load table.
+LOAD_FILES = "post/barrier_*"
 
 #: The lock file an archive update holds (not part of the archive's content).
 LOCK = ".slitflow-archive.lock"
@@ -95,7 +98,8 @@ def utc_now() -> str:
 def fingerprint(case_dir: Path, settings: dict, precision: str) -> dict:
     """Size and mtime of every source file, plus the settings the tables depend on."""
     files = {}
-    paths = [case_dir / s for s in SOURCES] + CaseFolder(case_dir).dumps()
+    paths = [case_dir / s for s in SOURCES] + CaseFolder(case_dir).dumps() \
+        + sorted(case_dir.glob(LOAD_FILES))
     for p in paths:
         try:
             st = p.stat()

@@ -38,7 +38,9 @@ def moving_average(t: np.ndarray, y: np.ndarray, window: float) -> np.ndarray:
 
     Why: the raw peak of a DEM contact force depends on the sampling interval (a single grain
     impact lasts a few ms); the peak of the average over a fixed physical window does not.
-    Edges use the samples available (no zero padding, which would bias the ends down).
+    Edges use the samples available (no zero padding, which would bias the ends down). A
+    window longer than the series is cut to the series' length (odd), so the result always
+    has one value per sample.
     """
     t = np.asarray(t, float)
     y = np.asarray(y, float)
@@ -48,6 +50,7 @@ def moving_average(t: np.ndarray, y: np.ndarray, window: float) -> np.ndarray:
     n = max(1, int(round(window / dt)))
     if n % 2 == 0:
         n += 1
+    n = min(n, y.size if y.size % 2 else y.size - 1)
     if n == 1:
         return y.copy()
     k = np.ones(n)

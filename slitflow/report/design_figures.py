@@ -12,6 +12,8 @@ import pandas as pd
 
 from slitflow.metrics import clogging, survival
 from slitflow.metrics.core import wilson_interval
+from slitflow.metrics.impact_models import alpha_hubl
+from slitflow.report import design_flow
 from slitflow.report.design import DesignTables
 from slitflow.report.figures import _save, plt
 
@@ -23,12 +25,6 @@ ALPHA_BANDS = [
      "1.5–5 (as quoted)", 1.5, 5.0),
     ("Kwan 2012 (GEO Report 270), rigid barrier: 2.5 (as quoted)", 2.4, 2.6),
 ]
-
-
-def alpha_hubl(froude):
-    """alpha of Hübl et al. (2009), p = 5 rho v^0.8 (g h)^0.6, i.e. alpha = 5 Fr^-0.4 (the
-    formula as commonly quoted; docs/design.md)."""
-    return 5.0 * np.asarray(froude, float) ** -0.4
 
 
 def _legend(ax, **kw):
@@ -251,6 +247,9 @@ def design_figures(metrics: pd.DataFrame, design: DesignTables, confidence: floa
     if "alpha_ff" in design.cases and design.cases["alpha_ff"].notna().any():
         figures["α vs Fr: approach gauge and free field at the barrier"] = \
             fig_alpha_froude_free_field(design.cases, out)
+    if len(design_flow.flow_cases(metrics)) >= design_flow.MIN_CASES:
+        figures["The designer's flow: α, κ, h_F/h, edge factor, %nr, t_clog vs Fr_ff"] = \
+            design_flow.fig_design_flow(metrics, out, confidence)
     figures.update({
         "Energy through the slit vs S/D": fig_energy(design.cases, out),
         "Time to clog (Kaplan-Meier, censored at the end time)": fig_survival(metrics, out),

@@ -213,8 +213,10 @@ def _design(v: _View) -> list[str]:
     if v.rep.design is None:
         return []
     from slitflow.report.design import markdown_section
+    from slitflow.report.design_flow import markdown_section as design_flow_section
 
     out = markdown_section(v.rep.design.fits, v.rep.design.cases, v.cfg)
+    out += design_flow_section(v.rep.metrics, v.cfg.confidence)
     if v.outlet is OPENINGS:
         out += ["For a barrier given by its openings the S/D of this section is the "
                 "narrowest opening's width over D, the width that clogs first; the "

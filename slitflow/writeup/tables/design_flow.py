@@ -1,0 +1,114 @@
+"""Numbers of the design-flow archive (``docs/reproduction/design_flow``) for ``docs/design.md``:
+the free-field flow of each inlet Froude number, the barrier cases beside their companions,
+and the momentum-balance fit of alpha_ff per barrier."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from slitflow.metrics.impact_models import MomentumFit, alpha_cui, alpha_hubl, fit_momentum
+from slitflow.report.design_flow import flow_cases
+from slitflow.writeup.filters import fmt
+from slitflow.writeup.sources import Archives
+from slitflow.writeup.tables.markdown import markdown_table
+
+FOLDER = "design_flow"
+
+
+def _metrics(A: Archives):
+    return A.folder(FOLDER).metrics.frame
+
+
+def free_flows(A: Archives) -> str:
+    """One row per finished companion: inlet Fr and velocity, and the flow at the barrier's
+    position (Fr_ff, v_ff, h_ff, phi_ff)."""
+    m = _metrics(A)
+    free = m[(m["state"] == "done") & (m["free_field"].astype(str) == "True")]
+    free = free.sort_values("release.froude")
+    rows = [[fmt(r["release.froude"], "g"), fmt(r["ff_froude"]), fmt(r["ff_velocity"]),
+             fmt(r["ff_depth"]), fmt(r["ff_phi"]), fmt(r["t_end"], ".1f")]
+            for _, r in free.iterrows()]
+    return markdown_table(["inlet Fr", "Fr_ff", "v_ff [m/s]", "h_ff [m]", "φ_ff",
+                           "run ended at [s]"], rows)
+
+
+def free_span(A: Archives) -> tuple[float, float, int]:
+    """Smallest and largest Fr_ff over the finished companions, and their number."""
+    m = _metrics(A)
+    fr = m[(m["state"] == "done") & (m["free_field"].astype(str) == "True")]["ff_froude"]
+    fr = fr.to_numpy(float)
+    fr = fr[np.isfinite(fr)]
+    return (float(fr.min()), float(fr.max()), len(fr)) if len(fr) else (np.nan, np.nan, 0)
+
+
+def barrier_cases(A: Archives) -> str:
+    """One row per finished barrier case with a finished companion."""
+    d = flow_cases(_metrics(A))
+    rows = [[r["barrier"], fmt(r["ff_froude"]), fmt(r["F_max_N"] / 1e3, ".1f"),
+             fmt(r["alpha_ff"]), fmt(alpha_cui(r["ff_froude"])), fmt(alpha_hubl(r["ff_froude"])),
+             fmt(r["kappa_ff"]), fmt(r["alpha"]), fmt(r.get("hF_over_h_peak", np.nan)),
+             fmt(r.get("edge_factor_peak", np.nan)), fmt(r["pct_not_retained"], ".1f")]
+            for _, r in d.iterrows()]
+    return markdown_table(["barrier", "Fr_ff", "F_max [kN]", "α_ff", "5.3 Fr^−1.5",
+                           "5 Fr^−0.4", "κ_ff", "α (gauge)", "h_F/h at F_max", "edge factor",
+                           "%nr"], rows)
+
+
+def count(A: Archives, barrier: str = "closed") -> int:
+    """Finished cases of ``barrier`` (``closed``, ``S/D = 3`` ...) with a finished companion."""
+    d = flow_cases(_metrics(A))
+    return int((d["barrier"] == barrier).sum()) if len(d) else 0
+
+
+def momentum(A: Archives, barrier: str = "closed") -> MomentumFit | None:
+    """The fit alpha_ff = a + k / (2 Fr_ff^2) over the cases of ``barrier`` (95 % intervals)."""
+    d = flow_cases(_metrics(A))
+    if not len(d):
+        return None
+    g = d[d["barrier"] == barrier]
+    return fit_momentum(g["ff_froude"], g["alpha_ff"], 0.95)
+
+
+def wall_minutes(A: Archives, case: str) -> float:
+    """Wall time [min] of one case of the archive (its status_json)."""
+    status = json.loads(A.folder(FOLDER).attr(case, "status_json"))
+    return float(status["wall_time_s"]) / 60.0
+
+
+def overlap_over_d(A: Archives, velocity: float) -> float:
+    """Peak overlap over D of a head-on grain-wall impact at ``velocity`` [m/s] under the
+    archive's Hooke contact: ``delta = v sqrt(m / kn)`` (undamped linear spring, the upper
+    bound; restitution 0.2 lowers it by a few per cent), with m and kn of its first case."""
+    d = _metrics(A)
+    case = str(d[d["state"] == "done"]["case"].iloc[0])
+    cj = json.loads(A.folder(FOLDER).attr(case, "case_json"))
+    kn = float(cj["parameters"]["contact"]["kn"])
+    m = float(cj["derived"]["grain_mass"])
+    diameter = float(cj["parameters"]["particles"]["diameter"])
+    return float(velocity) * np.sqrt(m / kn) / diameter
+
+
+def free_range(A: Archives, column: str, inlet_low: float = 0.0,
+               inlet_high: float = np.inf) -> tuple[float, float]:
+    """Smallest and largest ``column`` over the finished companions whose inlet Froude number
+    lies in ``[inlet_low, inlet_high]``."""
+    m = _metrics(A)
+    fr = m["release.froude"].astype(float)
+    sel = m[(m["state"] == "done") & (m["free_field"].astype(str) == "True")
+            & (fr >= inlet_low) & (fr <= inlet_high)][column].to_numpy(float)
+    sel = sel[np.isfinite(sel)]
+    return (float(sel.min()), float(sel.max())) if len(sel) else (np.nan, np.nan)
+
+
+def deposit_over_depth(A: Archives, barrier: str = "closed") -> tuple[float, float]:
+    """Smallest and largest deposit height over the free-field depth h_ff of the cases of
+    ``barrier`` with a finished companion."""
+    d = flow_cases(_metrics(A))
+    if not len(d):
+        return (np.nan, np.nan)
+    g = d[d["barrier"] == barrier]
+    r = (g["deposit_height"].astype(float) / g["ff_depth"].astype(float)).to_numpy()
+    r = r[np.isfinite(r)]
+    return (float(r.min()), float(r.max())) if len(r) else (np.nan, np.nan)
