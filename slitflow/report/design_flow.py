@@ -78,8 +78,10 @@ def _alpha_panel(ax, d: pd.DataFrame, colours: dict, grid: np.ndarray, confidenc
     ax.plot(grid, alpha_momentum(grid), "k-.", lw=1, label="1 + 1/(2 Fr²)")
     closed = d[d["barrier"] == "closed"]
     fit = fit_momentum(closed["ff_froude"], closed["alpha_ff"], confidence)
-    if fit is not None:
-        ax.plot(grid, fit.predict(grid), "-", color=colours["closed"], lw=2, alpha=0.4,
+    if fit is not None:  # over the fitted cases' range only: a fit says nothing beyond it
+        span = np.linspace(float(closed["ff_froude"].min()), float(closed["ff_froude"].max()),
+                           100)
+        ax.plot(span, fit.predict(span), "-", color=colours["closed"], lw=2, alpha=0.4,
                 label=f"fit, closed: {fit.a:.2f} + {fit.k:.2f}/(2 Fr²)")
     _by_barrier(ax, d, "alpha_ff", colours)
     ax.set_yscale("log")

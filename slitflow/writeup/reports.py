@@ -29,6 +29,8 @@ REPORTS: dict[str, list[str]] = {
     "multislit_sp10": [f"{R}/multislit_sp10", "--baseline", f"{R}/paper"],
     "graded40": [f"{R}/graded40"],
     "fields40": [f"{R}/fields40"],
+    "fields_graded40": [f"{R}/fields_graded40"],
+    "design_flow": [f"{R}/design_flow"],
     "mono40_settled": [f"{R}/mono40_settled"],
     "design": [f"{R}/paper", *_POOL, "--out", f"{R}/design", "--no-pictures",
                "--covariate-slopes", "30", "40"],
