@@ -170,8 +170,27 @@ def test_refresh_paths_rewrites_a_machine_path_and_nothing_else(archived, tmp_pa
     assert all(str(after[k]) == str(before[k]) for k in before)
     idx = json.loads((arch / "archive.json").read_text())
     assert idx["cases"][CASES[0]]["bytes"] == path.stat().st_size
+    assert b"/home/someone" not in path.read_bytes()  # not even in the file's free space
     again = slitflow_cli("archive", str(arch), "--refresh-paths")
     assert "0 case file(s) rewritten" in again.stdout
+    report = slitflow_cli("report", "--no-pictures", "--no-figures", str(arch))
+    assert report.returncode == 0 and "skipped" not in report.stdout, report.stderr
+
+
+def test_refresh_paths_cleans_a_file_migrated_in_place(archived, tmp_path):
+    """A file whose meta was set portable by editing it in place still holds the old path in
+    its bytes (HDF5 keeps the old attribute's space); the migration writes it anew."""
+    arch = _copy(archived, tmp_path)
+    path = arch / "cases" / f"{CASES[0]}.h5"
+    for source in ("/home/someone/runs/smoke", "smoke"):
+        with h5py.File(path, "r+") as h5:
+            meta = json.loads(h5.attrs["meta"])
+            meta["source"] = source
+            h5.attrs["meta"] = json.dumps(meta)
+    assert b"/home/someone" in path.read_bytes()
+    res = slitflow_cli("archive", str(arch), "--refresh-paths")
+    assert "1 case file(s) rewritten" in res.stdout, res.stdout + res.stderr
+    assert b"/home/someone" not in path.read_bytes()
 
 
 def test_refresh_paths_refuses_a_folder_that_is_not_an_archive(tmp_path):

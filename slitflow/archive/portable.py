@@ -7,14 +7,17 @@ file's ``meta`` attribute, the absolute path of the study folder they came from
 other and a leak of its layout. This migration gives such a case the form
 :func:`slitflow.archive.write.archive_study` writes now, the folder's name (``replicates``);
 nothing else in the file changes (the input hash, the tables and the series are untouched);
-the index records the file's new size.
+the index records the file's new size. The file is written anew, not edited: HDF5 keeps a
+rewritten attribute's old bytes in the file's free space, so an edited file would still hold
+the path. A file whose attribute is portable but whose bytes still hold an absolute source (an
+archive migrated in place) is written anew too.
 Idempotent, under the archive's lock, each file replaced atomically.
 """
 
 from __future__ import annotations
 
 import json
-import shutil
+import re
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath, PureWindowsPath
 
@@ -58,11 +61,27 @@ def _meta(path: Path) -> dict:
     return meta
 
 
+#: The old form of ``meta`` in a file's bytes: an absolute POSIX or Windows path as source.
+_ABSOLUTE_SOURCE = re.compile(rb'"source": "(/|[A-Za-z]:\\\\)')
+
+
+def _stale_bytes(path: Path) -> bool:
+    """Whether the file's bytes still hold an absolute ``meta.source``, even where its
+    attribute no longer does: HDF5 does not reclaim the space of a rewritten attribute, so a
+    file changed in place keeps the old text in its free space."""
+    return _ABSOLUTE_SOURCE.search(path.read_bytes()) is not None
+
+
 def _rewrite_meta(path: Path, meta: dict) -> None:
+    """A new file with every attribute, group and dataset of ``path`` (HDF5's own object copy:
+    filters, chunks and attributes as they were) and the new ``meta``: nothing of the old
+    attribute's bytes survives, as it would in a file edited in place."""
     def write(tmp: Path) -> None:
-        shutil.copyfile(path, tmp)
-        with h5py.File(tmp, "r+") as h5:
-            h5.attrs["meta"] = json.dumps(meta)
+        with h5py.File(path, "r") as src, h5py.File(tmp, "w", libver="latest") as dst:
+            for key, value in src.attrs.items():  # in their order, meta in its place
+                dst.attrs[key] = json.dumps(meta) if key == "meta" else value
+            for name in src:
+                src.copy(src[name], dst, name=name)
     atomic_write(path, write)
 
 
@@ -80,7 +99,8 @@ def refresh_paths(root: str | Path) -> PathsSummary:
                 continue
             meta = _meta(path)
             source = meta.get("source")
-            if isinstance(source, str) and portable_source(source) != source:
+            if isinstance(source, str) and (portable_source(source) != source
+                                            or _stale_bytes(path)):
                 meta["source"] = portable_source(source)
                 _rewrite_meta(path, meta)
                 index["cases"][cid]["bytes"] = path.stat().st_size
