@@ -102,13 +102,61 @@ def free_range(A: Archives, column: str, inlet_low: float = 0.0,
     return (float(sel.min()), float(sel.max())) if len(sel) else (np.nan, np.nan)
 
 
-def deposit_over_depth(A: Archives, barrier: str = "closed") -> tuple[float, float]:
+def deposit_over_depth(A: Archives, barrier: str = "closed", inlet_low: float = 0.0,
+                       inlet_high: float = np.inf) -> tuple[float, float]:
     """Smallest and largest deposit height over the free-field depth h_ff of the cases of
-    ``barrier`` with a finished companion."""
+    ``barrier`` with a finished companion and an inlet Fr in ``[inlet_low, inlet_high]``."""
     d = flow_cases(_metrics(A))
     if not len(d):
         return (np.nan, np.nan)
-    g = d[d["barrier"] == barrier]
+    fr = d["release.froude"].astype(float)
+    g = d[(d["barrier"] == barrier) & (fr >= inlet_low) & (fr <= inlet_high)]
     r = (g["deposit_height"].astype(float) / g["ff_depth"].astype(float)).to_numpy()
     r = r[np.isfinite(r)]
     return (float(r.min()), float(r.max())) if len(r) else (np.nan, np.nan)
+
+
+def barrier_range(A: Archives, column: str, barrier: str = "closed", inlet_low: float = 0.0,
+                  inlet_high: float = np.inf) -> tuple[float, float]:
+    """Smallest and largest ``column`` over the cases of ``barrier`` with a finished
+    companion whose inlet Froude number lies in ``[inlet_low, inlet_high]``."""
+    d = flow_cases(_metrics(A))
+    if not len(d):
+        return (np.nan, np.nan)
+    fr = d["release.froude"].astype(float)
+    v = d[(d["barrier"] == barrier) & (fr >= inlet_low) & (fr <= inlet_high)][column]
+    v = v.astype(float).to_numpy()
+    v = v[np.isfinite(v)]
+    return (float(v.min()), float(v.max())) if len(v) else (np.nan, np.nan)
+
+
+def lid_inlets(A: Archives, barrier: str = "closed") -> str:
+    """The inlet Froude numbers of the cases of ``barrier`` whose deposit reaches the lid,
+    as text ("4, 5, 7"; "none")."""
+    d = flow_cases(_metrics(A))
+    if not len(d):
+        return "none"
+    g = d[(d["barrier"] == barrier) & (d["deposit_at_lid"].astype(str) == "True")]
+    return ", ".join(fmt(v, "g") for v in sorted(g["release.froude"].astype(float))) or "none"
+
+
+def between_cui_and_hubl(A: Archives, barrier: str = "closed", inlet_low: float = 7.0) -> bool:
+    """Whether every case of ``barrier`` with inlet Fr >= ``inlet_low`` has alpha_ff between
+    5.3 Fr_ff^-1.5 and 5 Fr_ff^-0.4."""
+    d = flow_cases(_metrics(A))
+    if not len(d):
+        return False
+    g = d[(d["barrier"] == barrier) & (d["release.froude"].astype(float) >= inlet_low)]
+    fr, a = g["ff_froude"].astype(float), g["alpha_ff"].astype(float)
+    return bool(len(g)) and bool(((a > alpha_cui(fr)) & (a < alpha_hubl(fr))).all())
+
+
+def inflow_seconds(A: Archives, inlet_froude: float) -> float:
+    """How long the inflow of inlet Froude number ``inlet_froude`` lasts [s]: the released
+    mass over the discharge (``release.discharge``) of its companion."""
+    m = _metrics(A)
+    r = m[(m["state"] == "done") & (m["release.froude"].astype(float) == inlet_froude)]
+    r = r[r["released_mass"].notna()]
+    if not len(r):
+        return np.nan
+    return float(r["released_mass"].iloc[0]) / float(r["release.discharge"].iloc[0])
