@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pandas as pd
 
 from slitflow.metrics.impact_models import MomentumFit, alpha_cui, alpha_hubl, fit_momentum
 from slitflow.report.design_flow import flow_cases
@@ -17,16 +18,43 @@ from slitflow.writeup.tables.markdown import markdown_table
 FOLDER = "design_flow"
 
 
-def _metrics(A: Archives):
+def _metrics(A: Archives) -> pd.DataFrame:
     return A.folder(FOLDER).metrics.frame
+
+
+def _inlet(d: pd.DataFrame, low: float, high: float) -> pd.DataFrame:
+    fr = d["release.froude"].astype(float)
+    return d[(fr >= low) & (fr <= high)]
+
+
+def _companions(A: Archives, inlet_low: float = 0.0, inlet_high: float = np.inf):
+    """The finished free-field companions whose inlet Fr lies in ``[inlet_low, inlet_high]``."""
+    m = _metrics(A)
+    free = m[(m["state"] == "done") & (m["free_field"].astype(str) == "True")]
+    return _inlet(free, inlet_low, inlet_high)
+
+
+def _barrier(A: Archives, barrier: str, inlet_low: float = 0.0,
+             inlet_high: float = np.inf) -> pd.DataFrame:
+    """The finished cases of ``barrier`` (``closed``, ``S/D = 3`` ...) with a finished
+    companion whose inlet Fr lies in ``[inlet_low, inlet_high]`` (:func:`flow_cases`)."""
+    d = flow_cases(_metrics(A))
+    if not len(d):
+        return d
+    return _inlet(d[d["barrier"] == barrier], inlet_low, inlet_high)
+
+
+def _span(values) -> tuple[float, float]:
+    """Smallest and largest finite value (NaN, NaN when there is none)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    return (float(v.min()), float(v.max())) if len(v) else (np.nan, np.nan)
 
 
 def free_flows(A: Archives) -> str:
     """One row per finished companion: inlet Fr and velocity, and the flow at the barrier's
     position (Fr_ff, v_ff, h_ff, phi_ff)."""
-    m = _metrics(A)
-    free = m[(m["state"] == "done") & (m["free_field"].astype(str) == "True")]
-    free = free.sort_values("release.froude")
+    free = _companions(A).sort_values("release.froude")
     rows = [[fmt(r["release.froude"], "g"), fmt(r["ff_froude"]), fmt(r["ff_velocity"]),
              fmt(r["ff_depth"]), fmt(r["ff_phi"]), fmt(r["t_end"], ".1f")]
             for _, r in free.iterrows()]
@@ -36,11 +64,15 @@ def free_flows(A: Archives) -> str:
 
 def free_span(A: Archives) -> tuple[float, float, int]:
     """Smallest and largest Fr_ff over the finished companions, and their number."""
-    m = _metrics(A)
-    fr = m[(m["state"] == "done") & (m["free_field"].astype(str) == "True")]["ff_froude"]
-    fr = fr.to_numpy(float)
-    fr = fr[np.isfinite(fr)]
-    return (float(fr.min()), float(fr.max()), len(fr)) if len(fr) else (np.nan, np.nan, 0)
+    fr = _companions(A)["ff_froude"].to_numpy(float)
+    return (*_span(fr), int(np.isfinite(fr).sum()))
+
+
+def free_range(A: Archives, column: str, inlet_low: float = 0.0,
+               inlet_high: float = np.inf) -> tuple[float, float]:
+    """Smallest and largest ``column`` over the finished companions whose inlet Froude number
+    lies in ``[inlet_low, inlet_high]``."""
+    return _span(_companions(A, inlet_low, inlet_high)[column])
 
 
 def barrier_cases(A: Archives) -> str:
@@ -58,23 +90,49 @@ def barrier_cases(A: Archives) -> str:
 
 def count(A: Archives, barrier: str = "closed") -> int:
     """Finished cases of ``barrier`` (``closed``, ``S/D = 3`` ...) with a finished companion."""
-    d = flow_cases(_metrics(A))
-    return int((d["barrier"] == barrier).sum()) if len(d) else 0
+    return len(_barrier(A, barrier))
 
 
 def momentum(A: Archives, barrier: str = "closed") -> MomentumFit | None:
     """The fit alpha_ff = a + k / (2 Fr_ff^2) over the cases of ``barrier`` (95 % intervals)."""
-    d = flow_cases(_metrics(A))
-    if not len(d):
-        return None
-    g = d[d["barrier"] == barrier]
-    return fit_momentum(g["ff_froude"], g["alpha_ff"], 0.95)
+    g = _barrier(A, barrier)
+    return fit_momentum(g["ff_froude"], g["alpha_ff"], 0.95) if len(g) else None
 
 
-def wall_minutes(A: Archives, case: str) -> float:
-    """Wall time [min] of one case of the archive (its status_json)."""
-    status = json.loads(A.folder(FOLDER).attr(case, "status_json"))
-    return float(status["wall_time_s"]) / 60.0
+def barrier_range(A: Archives, column: str, barrier: str = "closed", inlet_low: float = 0.0,
+                  inlet_high: float = np.inf) -> tuple[float, float]:
+    """Smallest and largest ``column`` over the cases of ``barrier`` with a finished
+    companion whose inlet Froude number lies in ``[inlet_low, inlet_high]``."""
+    g = _barrier(A, barrier, inlet_low, inlet_high)
+    return _span(g[column]) if len(g) else (np.nan, np.nan)
+
+
+def deposit_over_depth(A: Archives, barrier: str = "closed", inlet_low: float = 0.0,
+                       inlet_high: float = np.inf) -> tuple[float, float]:
+    """Smallest and largest deposit height over the free-field depth h_ff of the cases of
+    ``barrier`` with a finished companion and an inlet Fr in ``[inlet_low, inlet_high]``."""
+    g = _barrier(A, barrier, inlet_low, inlet_high)
+    if not len(g):
+        return (np.nan, np.nan)
+    return _span(g["deposit_height"].astype(float) / g["ff_depth"].astype(float))
+
+
+def lid_inlets(A: Archives, barrier: str = "closed") -> str:
+    """The inlet Froude numbers of the cases of ``barrier`` whose deposit reaches the lid,
+    as text ("4, 5, 7"; "none")."""
+    g = _barrier(A, barrier)
+    if not len(g):
+        return "none"
+    g = g[g["deposit_at_lid"].astype(str) == "True"]
+    return ", ".join(fmt(v, "g") for v in sorted(g["release.froude"].astype(float))) or "none"
+
+
+def between_cui_and_hubl(A: Archives, barrier: str = "closed", inlet_low: float = 7.0) -> bool:
+    """Whether every case of ``barrier`` with inlet Fr >= ``inlet_low`` has alpha_ff between
+    5.3 Fr_ff^-1.5 and 5 Fr_ff^-0.4."""
+    g = _barrier(A, barrier, inlet_low)
+    fr, a = g["ff_froude"].astype(float), g["alpha_ff"].astype(float)
+    return bool(len(g)) and bool(((a > alpha_cui(fr)) & (a < alpha_hubl(fr))).all())
 
 
 def overlap_over_d(A: Archives, velocity: float) -> float:
@@ -88,67 +146,6 @@ def overlap_over_d(A: Archives, velocity: float) -> float:
     m = float(cj["derived"]["grain_mass"])
     diameter = float(cj["parameters"]["particles"]["diameter"])
     return float(velocity) * np.sqrt(m / kn) / diameter
-
-
-def free_range(A: Archives, column: str, inlet_low: float = 0.0,
-               inlet_high: float = np.inf) -> tuple[float, float]:
-    """Smallest and largest ``column`` over the finished companions whose inlet Froude number
-    lies in ``[inlet_low, inlet_high]``."""
-    m = _metrics(A)
-    fr = m["release.froude"].astype(float)
-    sel = m[(m["state"] == "done") & (m["free_field"].astype(str) == "True")
-            & (fr >= inlet_low) & (fr <= inlet_high)][column].to_numpy(float)
-    sel = sel[np.isfinite(sel)]
-    return (float(sel.min()), float(sel.max())) if len(sel) else (np.nan, np.nan)
-
-
-def deposit_over_depth(A: Archives, barrier: str = "closed", inlet_low: float = 0.0,
-                       inlet_high: float = np.inf) -> tuple[float, float]:
-    """Smallest and largest deposit height over the free-field depth h_ff of the cases of
-    ``barrier`` with a finished companion and an inlet Fr in ``[inlet_low, inlet_high]``."""
-    d = flow_cases(_metrics(A))
-    if not len(d):
-        return (np.nan, np.nan)
-    fr = d["release.froude"].astype(float)
-    g = d[(d["barrier"] == barrier) & (fr >= inlet_low) & (fr <= inlet_high)]
-    r = (g["deposit_height"].astype(float) / g["ff_depth"].astype(float)).to_numpy()
-    r = r[np.isfinite(r)]
-    return (float(r.min()), float(r.max())) if len(r) else (np.nan, np.nan)
-
-
-def barrier_range(A: Archives, column: str, barrier: str = "closed", inlet_low: float = 0.0,
-                  inlet_high: float = np.inf) -> tuple[float, float]:
-    """Smallest and largest ``column`` over the cases of ``barrier`` with a finished
-    companion whose inlet Froude number lies in ``[inlet_low, inlet_high]``."""
-    d = flow_cases(_metrics(A))
-    if not len(d):
-        return (np.nan, np.nan)
-    fr = d["release.froude"].astype(float)
-    v = d[(d["barrier"] == barrier) & (fr >= inlet_low) & (fr <= inlet_high)][column]
-    v = v.astype(float).to_numpy()
-    v = v[np.isfinite(v)]
-    return (float(v.min()), float(v.max())) if len(v) else (np.nan, np.nan)
-
-
-def lid_inlets(A: Archives, barrier: str = "closed") -> str:
-    """The inlet Froude numbers of the cases of ``barrier`` whose deposit reaches the lid,
-    as text ("4, 5, 7"; "none")."""
-    d = flow_cases(_metrics(A))
-    if not len(d):
-        return "none"
-    g = d[(d["barrier"] == barrier) & (d["deposit_at_lid"].astype(str) == "True")]
-    return ", ".join(fmt(v, "g") for v in sorted(g["release.froude"].astype(float))) or "none"
-
-
-def between_cui_and_hubl(A: Archives, barrier: str = "closed", inlet_low: float = 7.0) -> bool:
-    """Whether every case of ``barrier`` with inlet Fr >= ``inlet_low`` has alpha_ff between
-    5.3 Fr_ff^-1.5 and 5 Fr_ff^-0.4."""
-    d = flow_cases(_metrics(A))
-    if not len(d):
-        return False
-    g = d[(d["barrier"] == barrier) & (d["release.froude"].astype(float) >= inlet_low)]
-    fr, a = g["ff_froude"].astype(float), g["alpha_ff"].astype(float)
-    return bool(len(g)) and bool(((a > alpha_cui(fr)) & (a < alpha_hubl(fr))).all())
 
 
 def inflow_seconds(A: Archives, inlet_froude: float) -> float:
