@@ -58,8 +58,8 @@ def flow_cases(metrics: pd.DataFrame) -> pd.DataFrame:
 
 
 def _order(d: pd.DataFrame) -> list[str]:
-    labels = sorted(set(d["barrier"]), key=lambda s: (s != "closed", s))
-    return labels
+    """The barriers in the order :func:`flow_cases` sorts them (closed first)."""
+    return list(dict.fromkeys(d["barrier"]))
 
 
 def _by_barrier(ax, d: pd.DataFrame, col: str, colours: dict) -> None:
