@@ -84,6 +84,27 @@ def test_axis_figure_draws_lines_and_words(two_frictions, tmp_path):
                          tmp_path / "none") == {}
 
 
+def _right_third(png) -> float:
+    """Coloured share of the figure's right third, where panel (C), t_clog, is drawn."""
+    from PIL import Image
+
+    img = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    third = img[:, 2 * img.shape[1] // 3:]
+    return float(((third.max(axis=2) - third.min(axis=2)) > 60).mean())
+
+
+def test_time_to_clog_panel_draws_only_the_jammed_runs(two_frictions, tmp_path):
+    fill_f0(two_frictions)
+    never = sweep_figures(replicate_summary(two_frictions), tmp_path / "never")
+    opened = ~two_frictions["closed"].astype(bool)
+    jammed = two_frictions.assign(
+        jammed=np.where(opened, True, np.nan).astype(object),
+        t_clog=np.where(opened, 12.0 + two_frictions["contact.friction"] * 10, np.nan))
+    clogged = sweep_figures(replicate_summary(jammed), tmp_path / "clogged")
+    assert _right_third(never["Sweep over contact.friction"][0]) < 0.0005
+    assert _right_third(clogged["Sweep over contact.friction"][0]) > 0.002
+
+
 SWEEP_TOML = """preset = "smoke"
 [study]
 name = "sweep2"

@@ -1,4 +1,5 @@
-"""One figure per swept field (``[sweep.fields]``): %nr and F_max^N / F_0^N against its values.
+"""One figure per swept field (``[sweep.fields]``): %nr, F_max^N / F_0^N and the time to clog
+against its values.
 
 A sensitivity question ("how much does the friction move %nr at 40 deg, S/r 5?") is answered by
 a line per slope and outlet (S/r, S/D50 or the open area ratio: the study's measure) and per
@@ -19,7 +20,10 @@ from slitflow.report.figures import _save, plt
 from slitflow.report.language import SLITS, Outlet, value_text
 
 PANELS = (("pct_not_retained", r"$\%_{nr}$ (passed / released mass) [%]"),
-          ("F_over_F0", r"$F^N_{max} / F^N_0$ [-]"))
+          ("F_over_F0", r"$F^N_{max} / F^N_0$ [-]"),
+          ("t_clog", r"$t_{clog}$ [s] (mean of the jammed replicates)"))
+#: Panel titles, in the order of :data:`PANELS`.
+TITLES = ("(A) non-retained fraction", "(B) open vs closed barrier", "(C) time to clog")
 
 
 def figure_name(field: str) -> str:
@@ -50,11 +54,12 @@ def _label(key: tuple, names: list[str], outlet: Outlet = SLITS) -> str:
 
 def fig_sweep_axis(summary: pd.DataFrame, field: str, out: Path,
                    outlet: Outlet = SLITS) -> list[Path]:
-    """%nr and F/F0 (replicate mean, std as error bars) vs the values of ``field``, one line
-    per slope, outlet (the study's measure) and value of every other swept field; open
-    barriers only."""
+    """%nr, F/F0 and t_clog (replicate mean, std as error bars) vs the values of ``field``,
+    one line per slope, outlet (the study's measure) and value of every other swept field;
+    open barriers only. t_clog is the mean over the replicates that jammed (none: no point), so
+    a value that never clogs leaves a gap rather than a zero."""
     s = summary[~summary["closed"].astype(bool)] if not summary.empty else summary
-    fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.6))
+    fig, axes = plt.subplots(1, len(PANELS), figsize=(14, 3.6))
     ticks = None
     if not s.empty and field in s:
         key_col = outlet.key if outlet.key in s else "slit_over_r"
@@ -71,7 +76,8 @@ def fig_sweep_axis(summary: pd.DataFrame, field: str, out: Path,
                     continue
                 ax.errorbar(x, y, yerr=np.where(np.isnan(err), 0.0, err), fmt="o-", capsize=3,
                             label=_label(key, others, outlet))
-    for ax, (_, ylabel) in zip(axes, PANELS, strict=True):
+    for ax, (_, ylabel), title in zip(axes, PANELS, TITLES, strict=True):
+        ax.set_title(title)
         ax.set_xlabel(field)
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
@@ -79,8 +85,6 @@ def fig_sweep_axis(summary: pd.DataFrame, field: str, out: Path,
             ax.set_xticks(range(len(ticks)), ticks)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
-    axes[0].set_title("(A) non-retained fraction")
-    axes[1].set_title("(B) open vs closed barrier")
     fig.subplots_adjust(wspace=0.3)
     return _save(fig, out, figure_name(field))
 

@@ -81,11 +81,35 @@ def barrier_cases(A: Archives) -> str:
     rows = [[r["barrier"], fmt(r["ff_froude"]), fmt(r["F_max_N"] / 1e3, ".1f"),
              fmt(r["alpha_ff"]), fmt(alpha_cui(r["ff_froude"])), fmt(alpha_hubl(r["ff_froude"])),
              fmt(r["kappa_ff"]), fmt(r["alpha"]), fmt(r.get("hF_over_h_peak", np.nan)),
-             fmt(r.get("edge_factor_peak", np.nan)), fmt(r["pct_not_retained"], ".1f")]
+             fmt(r.get("edge_factor_peak", np.nan)), fmt(r["pct_not_retained"], ".1f"),
+             _clog_text(r)]
             for _, r in d.iterrows()]
     return markdown_table(["barrier", "Fr_ff", "F_max [kN]", "α_ff", "5.3 Fr^−1.5",
                            "5 Fr^−0.4", "κ_ff", "α (gauge)", "h_F/h at F_max", "edge factor",
-                           "%nr"], rows)
+                           "%nr", "t_clog [s]"], rows)
+
+
+def _clog_text(row) -> str:
+    """t_clog of a jammed open barrier, ``no`` for one that did not jam, ``–`` when closed."""
+    if row["barrier"] == "closed":
+        return "–"
+    return fmt(row["t_clog"], ".1f") if str(row["jammed"]) == "True" else "no"
+
+
+def jam_inlets(A: Archives, barrier: str = "S/D = 3", jammed: bool = True) -> str:
+    """The inlet Froude numbers of the cases of ``barrier`` that jammed (``jammed``) or did
+    not, as text ("2, 3, 10"; "none")."""
+    g = _barrier(A, barrier)
+    if not len(g):
+        return "none"
+    g = g[(g["jammed"].astype(str) == "True") == jammed]
+    return ", ".join(fmt(v, "g") for v in sorted(g["release.froude"].astype(float))) or "none"
+
+
+def barrier_cases_left(A: Archives) -> int:
+    """Barrier cases (closed, S/D 3 and 5 per companion's flow) not yet archived with a
+    companion."""
+    return 3 * free_span(A)[2] - len(flow_cases(_metrics(A)))
 
 
 def count(A: Archives, barrier: str = "closed") -> int:
