@@ -6,7 +6,9 @@ replicates cell by cell and the fits of the two clogging readings), ``fidelity``
 of the archive and fidelity sections), ``case_series`` the values a finding quotes from a
 case file beyond its metrics row, ``design_numbers`` (the numbers of ``docs/design.md``
 from the case files, and its per-slope tables), ``design_flow`` (the design-flow archive's
-free-field flows, barrier cases and momentum fits), ``replicates`` (the replicate runs seed by
+free-field flows, barrier cases and momentum fits), ``design_volume`` (its inlet-Fr-5 cases
+beside the event-volume sweep's), ``design_stiff`` (the contact-stiffness
+sensitivity run beside its Table-1 case), ``replicates`` (the replicate runs seed by
 seed, the runs the end time stopped, the covariate model refitted) and ``two_slits`` (the
 two-slit barriers beside one slit of S and one of S/2). A template calls them as
 ``tables.halt_form(A)`` or ``tables.replicates.replicate_table(A)``.
@@ -15,6 +17,8 @@ two-slit barriers beside one slit of S and one of S/2). A template calls them as
 from slitflow.writeup.tables import case_series as case_series
 from slitflow.writeup.tables import design_flow as design_flow
 from slitflow.writeup.tables import design_numbers as design_numbers
+from slitflow.writeup.tables import design_stiff as design_stiff
+from slitflow.writeup.tables import design_volume as design_volume
 from slitflow.writeup.tables import fidelity as fidelity
 from slitflow.writeup.tables import findings_4_9 as findings_4_9
 from slitflow.writeup.tables import replicates as replicates

@@ -106,6 +106,19 @@ def jam_inlets(A: Archives, barrier: str = "S/D = 3", jammed: bool = True) -> st
     return ", ".join(fmt(v, "g") for v in sorted(g["release.froude"].astype(float))) or "none"
 
 
+def late_jam_inlets(A: Archives, barrier: str = "S/D = 3", within: float = 1.0) -> str:
+    """The inlet Froude numbers of the jammed cases of ``barrier`` whose jam formed within
+    ``within`` seconds of the run's end (t_end - t_clog): a jam the run did not outlast, so
+    it may yet have let go; as text ("1"; "none")."""
+    g = _barrier(A, barrier)
+    if not len(g):
+        return "none"
+    late = (g["jammed"].astype(str) == "True") & \
+        (g["t_end"].astype(float) - g["t_clog"].astype(float) < within)
+    return ", ".join(fmt(v, "g") for v in sorted(g[late]["release.froude"].astype(float))) \
+        or "none"
+
+
 def barrier_cases_left(A: Archives) -> int:
     """Barrier cases (closed, S/D 3 and 5 per companion's flow) not yet archived with a
     companion."""
