@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 
 from slitflow.metrics.impact_models import alpha_cui, alpha_hubl, alpha_momentum, fit_momentum
+from slitflow.metrics.trends import fit_log_trend
 from slitflow.report.design_flow import fig_design_flow, flow_cases, markdown_section
 
 
@@ -31,6 +32,21 @@ def test_momentum_fit_recovers_its_coefficients():
     assert fit.a_ci[0] < 1.2 < fit.a_ci[1] and fit.k_ci[0] < 3.0 < fit.k_ci[1]
     assert fit.r2 > 0.99
     assert fit_momentum([1.0, 2.0], [1.0, 2.0]) is None  # two points fit no two-parameter line
+
+
+def test_log_trend_is_the_change_per_doubling():
+    """y = 40 + 12 log2 x: doubling x adds 12, whatever x; the fit finds it inside its
+    interval, and the interval narrows with less noise."""
+    rng = np.random.default_rng(5)
+    x = np.geomspace(1.5, 5.5, 9)
+    y = 40.0 + 12.0 * np.log2(x) + rng.normal(0, 2.0, x.size)
+    fit = fit_log_trend(x, y)
+    assert fit.n == 9 and fit.x_range == pytest.approx((1.5, 5.5))
+    assert fit.b_ci[0] < 12.0 < fit.b_ci[1]
+    assert fit.predict(4.0) - fit.predict(2.0) == pytest.approx(fit.b)
+    quiet = fit_log_trend(x, 40.0 + 12.0 * np.log2(x) + rng.normal(0, 0.2, x.size))
+    assert quiet.b_ci[1] - quiet.b_ci[0] < 0.3 * (fit.b_ci[1] - fit.b_ci[0])
+    assert fit_log_trend([1.0, 2.0, -1.0], [1.0, 2.0, 3.0]) is None  # x <= 0 is dropped
 
 
 def _metrics() -> pd.DataFrame:

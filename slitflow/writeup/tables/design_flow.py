@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from slitflow.metrics.impact_models import MomentumFit, alpha_cui, alpha_hubl, fit_momentum
+from slitflow.metrics.trends import LogTrend, fit_log_trend
 from slitflow.report.design_flow import flow_cases
 from slitflow.writeup.filters import fmt
 from slitflow.writeup.sources import Archives
@@ -194,3 +195,20 @@ def inflow_seconds(A: Archives, inlet_froude: float) -> float:
     if not len(r):
         return np.nan
     return float(r["released_mass"].iloc[0]) / float(r["release.discharge"].iloc[0])
+
+
+def trend(A: Archives, column: str, barrier: str = "S/D = 3") -> LogTrend | None:
+    """``column = c + b log2 Fr_ff`` over the cases of ``barrier`` (95 % interval of b)."""
+    g = _barrier(A, barrier)
+    return fit_log_trend(g["ff_froude"], g[column], 0.95) if len(g) else None
+
+
+def jam_delay(A: Archives, barrier: str = "S/D = 3") -> float:
+    """Shortest time [s] between the end of the inflow and the jam over the jammed cases of
+    ``barrier`` (t_clog minus the event's mass over its discharge); NaN when none jammed."""
+    g = _barrier(A, barrier)
+    g = g[g["jammed"].astype(str) == "True"] if len(g) else g
+    if not len(g):
+        return np.nan
+    inflow = g["released_mass"].astype(float) / g["release.discharge"].astype(float)
+    return float((g["t_clog"].astype(float) - inflow).min())
