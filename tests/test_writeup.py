@@ -56,7 +56,7 @@ def test_render_is_deterministic():
     a = render_all(ROOT)
     b = render_all(ROOT)
     assert a == b
-    assert set(p.name for p in a) == {"reproduction.md", "design.md"}
+    assert set(p.name for p in a) == {"reproduction.md", "design.md", "performance.md"}
 
 
 def test_a_missing_column_or_case_is_an_error_naming_the_file():

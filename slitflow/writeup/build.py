@@ -19,7 +19,7 @@ from slitflow.writeup import filters, tables
 from slitflow.writeup.sources import Archives
 
 #: the rendered write-ups, by template name under docs/writeup
-WRITEUPS = ("reproduction", "design")
+WRITEUPS = ("reproduction", "design", "performance")
 
 
 def repository_root() -> Path:

@@ -15,6 +15,7 @@ two-slit barriers beside one slit of S and one of S/2). A template calls them as
 """
 
 from slitflow.writeup.tables import case_series as case_series
+from slitflow.writeup.tables import design_cost as design_cost
 from slitflow.writeup.tables import design_flow as design_flow
 from slitflow.writeup.tables import design_numbers as design_numbers
 from slitflow.writeup.tables import design_stiff as design_stiff

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from slitflow.metrics.trends import LogTrend, fit_log_trend
 from slitflow.report.design_flow import flow_cases
 from slitflow.writeup.filters import fmt
 from slitflow.writeup.sources import Archives
@@ -27,9 +28,9 @@ def _archive_cases(A: Archives, name: str) -> pd.DataFrame:
     d = flow_cases(A.folder(name).metrics.frame)
     if not len(d):
         return d.assign(archive=name)
-    d = d[np.isclose(d["release.froude"].astype(float), INLET_FROUDE)
-          & d["barrier"].isin(BARRIERS)]
-    return d.assign(archive=name)
+    if "release.froude" in d:  # a swept field in design_flow; one value in design_volume
+        d = d[np.isclose(d["release.froude"].astype(float), INLET_FROUDE)]
+    return d[d["barrier"].isin(BARRIERS)].assign(archive=name)
 
 
 def cases(A: Archives) -> pd.DataFrame:
@@ -37,7 +38,9 @@ def cases(A: Archives) -> pd.DataFrame:
     archives, by barrier and released mass."""
     names = [n for n in (VOLUME, FULL) if n in A.names]
     d = pd.concat([_archive_cases(A, n) for n in names], ignore_index=True)
-    return d.sort_values(["barrier", "released_mass"]).reset_index(drop=True)
+    d["_open"] = d["barrier"] != "closed"
+    d = d.sort_values(["_open", "released_mass"])
+    return d.drop(columns="_open").reset_index(drop=True)
 
 
 def table(A: Archives) -> str:
@@ -80,3 +83,11 @@ def series_text(A: Archives, name: str, spec: str = ".1f", barrier: str = "S/D =
     ("46.4, 55.6 and 57.1"); a missing value reads ``–``."""
     parts = [fmt(v, spec) if np.isfinite(v) else "–" for v in column(A, name, barrier)]
     return " and ".join([", ".join(parts[:-1]), parts[-1]]) if len(parts) > 1 else "".join(parts)
+
+
+def trend(A: Archives, name: str, barrier: str = "S/D = 3") -> LogTrend | None:
+    """``name = c + b log2 M`` over the cases of ``barrier`` (M the released mass; b per
+    doubling of the event, 95 % interval)."""
+    d = cases(A)
+    d = d[d["barrier"] == barrier]
+    return fit_log_trend(d["released_mass"], d[name], 0.95) if len(d) else None
