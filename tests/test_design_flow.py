@@ -7,7 +7,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from slitflow.metrics.impact_models import alpha_cui, alpha_hubl, alpha_momentum, fit_momentum
+from slitflow.metrics.impact_models import (
+    alpha_cui,
+    alpha_hubl,
+    alpha_momentum,
+    earth_pressure,
+    fit_momentum,
+)
 from slitflow.metrics.trends import fit_log_trend
 from slitflow.report.design_flow import fig_design_flow, flow_cases, markdown_section
 
@@ -20,6 +26,15 @@ def test_published_relations_at_fr_one_and_four():
     assert alpha_hubl(4.0) == pytest.approx(5.0 * 4 ** -0.4)
     assert alpha_momentum(1.0) == pytest.approx(1.5)
     assert alpha_momentum(2.0, a=0.5, k=2.0) == pytest.approx(0.5 + 2.0 / 8)
+
+
+def test_earth_pressure_coefficients_at_thirty_degrees():
+    """sin 30 deg = 1/2: Rankine's K_a = 1/3 and K_p = 3, Jaky's K_0 = 1/2; a frictionless
+    fill (phi = 0) is hydrostatic, every coefficient 1."""
+    k = earth_pressure(30.0)
+    assert k["K_a"] == pytest.approx(1 / 3) and k["K_p"] == pytest.approx(3.0)
+    assert k["K_0"] == pytest.approx(0.5)
+    assert all(v == pytest.approx(1.0) for v in earth_pressure(0.0).values())
 
 
 def test_momentum_fit_recovers_its_coefficients():
@@ -56,6 +71,7 @@ def _metrics() -> pd.DataFrame:
             rows.append(dict(case=f"c{fr}_{closed}_{sr}", state="done", closed=closed,
                              slit_over_r=sr, ff_froude=fr, ff_velocity=2 * fr, ff_depth=0.3,
                              alpha_ff=alpha_momentum(fr, 1.0, 4.0), kappa_ff=5.0, alpha=3.0,
+                             kappa_deposit=2.0, mu_b=0.577,
                              F_max_N=2e4, hF_over_h_peak=0.3, edge_factor_peak=1.8,
                              pct_not_retained=0.0 if closed else 20.0 * fr,
                              jammed=not closed and sr == 6.0, t_clog=5.0 if sr == 6.0 else
@@ -77,6 +93,24 @@ def test_cases_section_and_figure(tmp_path):
     assert "a = 1.00" in closed_fit and "k = 4.00" in closed_fit
     png, svg = fig_design_flow(m, tmp_path)
     assert png.stat().st_size > 30_000 and svg.exists()
+
+
+def test_kappa_panel_draws_the_earth_pressure_at_the_grains_friction_angle():
+    """mu = 0.577 is phi = 30 deg: the panel's Rankine passive line is at K_p = 3, and each
+    barrier has a kappa_ff and a kappa_deposit series."""
+    import matplotlib.pyplot as plt
+
+    from slitflow.report.design_flow import _kappa_panel
+
+    d = flow_cases(_metrics())
+    fig, ax = plt.subplots()
+    _kappa_panel(ax, d, {"closed": "C0", "S/D = 3": "C1", "S/D = 5": "C2"})
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    plt.close(fig)
+    passive = next(ln for label, ln in lines.items() if label.startswith("Rankine passive"))
+    assert "φ = 30°" in passive.get_label()
+    assert np.allclose(passive.get_ydata(), 3.0, rtol=1e-3)
+    assert {"closed: κ_ff", "closed: κ_deposit", "S/D = 5: κ_deposit"} <= set(lines)
 
 
 def test_no_section_without_companions():

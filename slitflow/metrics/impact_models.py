@@ -14,6 +14,12 @@ could be checked):
   ``Fr = v / sqrt(g h cos(theta))``. ``a = k = 1`` is the hydrodynamic plus hydrostatic
   load (e.g. Armanini 1997; Hübl et al. 2009 review it with the hydrostatic models); the
   fit here estimates a and k by least squares, linear in both, with their intervals.
+
+The static coefficient kappa = F_st / (0.5 rho g cos(theta) h^2 w) is drawn beside the
+earth-pressure coefficients of a cohesionless fill behind a vertical wall with a level
+surface, at the grains' friction angle phi: Rankine's (1857) active and passive
+``K_a = (1 - sin phi) / (1 + sin phi)``, ``K_p = 1 / K_a`` (a smooth wall), and Jaky's (1944)
+at rest ``K_0 = 1 - sin phi``; kappa = 1 is the hydrostatic load of the guidelines' models.
 """
 
 from __future__ import annotations
@@ -23,7 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["MomentumFit", "alpha_cui", "alpha_hubl", "alpha_momentum", "fit_momentum"]
+__all__ = ["MomentumFit", "alpha_cui", "alpha_hubl", "alpha_momentum", "earth_pressure",
+           "fit_momentum"]
 
 
 def alpha_cui(froude):
@@ -39,6 +46,14 @@ def alpha_hubl(froude):
 def alpha_momentum(froude, a: float = 1.0, k: float = 1.0):
     """``alpha = a + k / (2 Fr^2)``: the momentum balance of the module text."""
     return a + k / (2.0 * np.asarray(froude, float) ** 2)
+
+
+def earth_pressure(friction_angle_deg: float) -> dict[str, float]:
+    """Rankine's active and passive and Jaky's at-rest coefficients at ``friction_angle_deg``
+    (see the module text), keyed ``K_a``, ``K_0``, ``K_p``."""
+    s = math.sin(math.radians(float(friction_angle_deg)))
+    k_a = (1.0 - s) / (1.0 + s)
+    return {"K_a": k_a, "K_0": 1.0 - s, "K_p": 1.0 / k_a}
 
 
 @dataclass(frozen=True)

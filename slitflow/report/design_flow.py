@@ -7,6 +7,7 @@ release gives the flow a controlled Fr) gets one figure of six panels and one se
 * alpha_ff = F_max / (rho v^2 h w) and kappa_ff of the companion's flow against its Fr_ff, per
   barrier (closed, each S/D), beside the published relations of
   :mod:`slitflow.metrics.impact_models` and the momentum-balance fit of the closed cases;
+  kappa_deposit, with the deposit's own density, beside the earth-pressure coefficients;
 * the resultant's height over the loaded height at F_max (1/3 for the triangular, 1/2 for the
   uniform distribution the guidelines assume) and the edge factor at the openings;
 * %nr and the time to clog of the open barriers.
@@ -25,6 +26,7 @@ from slitflow.metrics.impact_models import (
     alpha_cui,
     alpha_hubl,
     alpha_momentum,
+    earth_pressure,
     fit_momentum,
 )
 from slitflow.report.figures import _save, plt
@@ -62,12 +64,36 @@ def _order(d: pd.DataFrame) -> list[str]:
     return list(dict.fromkeys(d["barrier"]))
 
 
-def _by_barrier(ax, d: pd.DataFrame, col: str, colours: dict) -> None:
+def _by_barrier(ax, d: pd.DataFrame, col: str, colours: dict, hollow: bool = False,
+                suffix: str = "") -> None:
     for label in _order(d):
         g = d[d["barrier"] == label].dropna(subset=[col])
         if len(g):
-            ax.plot(g["ff_froude"], g[col], "o-", color=colours[label], lw=0.8, ms=5,
-                    label=label)
+            ax.plot(g["ff_froude"], g[col], "o--" if hollow else "o-", color=colours[label],
+                    lw=0.8, ms=5, mfc="none" if hollow else colours[label],
+                    label=label + suffix)
+
+
+def _kappa_panel(ax, d: pd.DataFrame, colours: dict) -> None:
+    """kappa_ff (the flow's density) and kappa_deposit (the deposit's own) beside the
+    hydrostatic 1 and the earth-pressure coefficients at the grains' friction angle: only the
+    deposit's density makes kappa an earth-pressure coefficient."""
+    mu = d["mu_b"].dropna() if "mu_b" in d else pd.Series(dtype=float)
+    if len(mu):
+        phi = float(np.degrees(np.arctan(mu.median())))
+        k = earth_pressure(phi)
+        for key, ls, name in (("K_p", "--", "Rankine passive"), ("K_0", ":", "Jaky at rest"),
+                              ("K_a", "-.", "Rankine active")):
+            ax.axhline(k[key], color="k", ls=ls, lw=1,
+                       label=f"{name} {key} = {k[key]:.2f} (φ = {phi:.0f}°)")
+    ax.axhline(1.0, color="0.5", ls="-", lw=1, label="hydrostatic: 1")
+    _by_barrier(ax, d, "kappa_ff", colours, suffix=": κ_ff")
+    if "kappa_deposit" in d:
+        _by_barrier(ax, d, "kappa_deposit", colours, hollow=True, suffix=": κ_deposit")
+    ax.set_yscale("log")
+    ax.set_ylim(0.03, None)  # room below the coefficients' lines for the legend
+    ax.legend(fontsize=5.5, ncol=2, loc="lower center")
+    ax.set_ylabel(r"$\kappa_{ff}$ (filled), $\kappa_{deposit}$ (open) [-]")
 
 
 def _alpha_panel(ax, d: pd.DataFrame, colours: dict, grid: np.ndarray, confidence: float):
@@ -97,8 +123,7 @@ def fig_design_flow(metrics: pd.DataFrame, out: Path, confidence: float = 0.95) 
     fig, axes = plt.subplots(2, 3, figsize=(14, 7.5))
     (a_alpha, a_kappa, a_hf), (a_edge, a_nr, a_clog) = axes
     _alpha_panel(a_alpha, d, colours, grid, confidence)
-    _by_barrier(a_kappa, d, "kappa_ff", colours)
-    a_kappa.set_ylabel(r"$\kappa_{ff}$ [-]")
+    _kappa_panel(a_kappa, d, colours)
     a_hf.axhline(1 / 3, color="k", ls="--", lw=1, label="triangular: 1/3")
     a_hf.axhline(0.5, color="k", ls=":", lw=1, label="uniform: 1/2")
     _by_barrier(a_hf, d, "hF_over_h_peak", colours)
@@ -116,7 +141,7 @@ def fig_design_flow(metrics: pd.DataFrame, out: Path, confidence: float = 0.95) 
         ax.set_xlim(lo, hi)
         ax.set_xlabel(r"$Fr_{ff}$ at the barrier's position [-]")
         ax.grid(alpha=0.3, which="both")
-        if ax.get_legend_handles_labels()[0]:
+        if ax.get_legend() is None and ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=6.5)
     fig.tight_layout()
     return _save(fig, out, "design_flow_vs_froude")

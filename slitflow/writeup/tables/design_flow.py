@@ -9,7 +9,13 @@ import json
 import numpy as np
 import pandas as pd
 
-from slitflow.metrics.impact_models import MomentumFit, alpha_cui, alpha_hubl, fit_momentum
+from slitflow.metrics.impact_models import (
+    MomentumFit,
+    alpha_cui,
+    alpha_hubl,
+    earth_pressure,
+    fit_momentum,
+)
 from slitflow.metrics.trends import LogTrend, fit_log_trend
 from slitflow.report.design_flow import flow_cases
 from slitflow.writeup.filters import fmt
@@ -107,6 +113,14 @@ def jam_inlets(A: Archives, barrier: str = "S/D = 3", jammed: bool = True) -> st
     return ", ".join(fmt(v, "g") for v in sorted(g["release.froude"].astype(float))) or "none"
 
 
+def inlets_above(A: Archives, column: str, value: float, barrier: str = "closed") -> str:
+    """The inlet Froude numbers of the cases of ``barrier`` whose ``column`` exceeds
+    ``value``, as text ("1, 2"; "none")."""
+    g = _barrier(A, barrier)
+    g = g[g[column].astype(float) > value] if len(g) else g
+    return ", ".join(fmt(v, "g") for v in sorted(g["release.froude"].astype(float))) or "none"
+
+
 def late_jam_inlets(A: Archives, barrier: str = "S/D = 3", within: float = 1.0) -> str:
     """The inlet Froude numbers of the jammed cases of ``barrier`` whose jam formed within
     ``within`` seconds of the run's end (t_end - t_clog): a jam the run did not outlast, so
@@ -173,13 +187,29 @@ def between_cui_and_hubl(A: Archives, barrier: str = "closed", inlet_low: float 
     return bool(len(g)) and bool(((a > alpha_cui(fr)) & (a < alpha_hubl(fr))).all())
 
 
+def _case_json(A: Archives) -> dict:
+    """The case record of the archive's first finished case (the study's shared parameters)."""
+    d = _metrics(A)
+    case = str(d[d["state"] == "done"]["case"].iloc[0])
+    return json.loads(A.folder(FOLDER).attr(case, "case_json"))
+
+
+def friction_angle(A: Archives) -> float:
+    """The grains' friction angle [deg], tan^-1 of Table 1's grain-grain friction."""
+    return float(np.degrees(np.arctan(float(_case_json(A)["parameters"]["contact"]["friction"]))))
+
+
+def earth_pressures(A: Archives) -> dict[str, float]:
+    """Rankine's K_a, K_p and Jaky's K_0 at the grains' friction angle
+    (:func:`slitflow.metrics.impact_models.earth_pressure`)."""
+    return earth_pressure(friction_angle(A))
+
+
 def overlap_over_d(A: Archives, velocity: float) -> float:
     """Peak overlap over D of a head-on grain-wall impact at ``velocity`` [m/s] under the
     archive's Hooke contact: ``delta = v sqrt(m / kn)`` (undamped linear spring, the upper
     bound; restitution 0.2 lowers it by a few per cent), with m and kn of its first case."""
-    d = _metrics(A)
-    case = str(d[d["state"] == "done"]["case"].iloc[0])
-    cj = json.loads(A.folder(FOLDER).attr(case, "case_json"))
+    cj = _case_json(A)
     kn = float(cj["parameters"]["contact"]["kn"])
     m = float(cj["derived"]["grain_mass"])
     diameter = float(cj["parameters"]["particles"]["diameter"])
