@@ -8,7 +8,8 @@ case file beyond its metrics row, ``design_numbers`` (the numbers of ``docs/desi
 from the case files, and its per-slope tables), ``design_flow`` (the design-flow archive's
 free-field flows, barrier cases and momentum fits), ``design_volume`` (its inlet-Fr-5 cases
 beside the event-volume sweep's), ``design_stiff`` (the contact-stiffness
-sensitivity run beside its Table-1 case), ``replicates`` (the replicate runs seed by
+sensitivity run beside its Table-1 cases), ``design_flow_reps`` (the inflow replicates at
+inlet Fr 5, S/D 3, seed by seed), ``replicates`` (the replicate runs seed by
 seed, the runs the end time stopped, the covariate model refitted) and ``two_slits`` (the
 two-slit barriers beside one slit of S and one of S/2). A template calls them as
 ``tables.halt_form(A)`` or ``tables.replicates.replicate_table(A)``.
@@ -17,6 +18,7 @@ two-slit barriers beside one slit of S and one of S/2). A template calls them as
 from slitflow.writeup.tables import case_series as case_series
 from slitflow.writeup.tables import design_cost as design_cost
 from slitflow.writeup.tables import design_flow as design_flow
+from slitflow.writeup.tables import design_flow_reps as design_flow_reps
 from slitflow.writeup.tables import design_numbers as design_numbers
 from slitflow.writeup.tables import design_stiff as design_stiff
 from slitflow.writeup.tables import design_volume as design_volume
