@@ -2,9 +2,10 @@
 table of where the load acts and one figure per case.
 
 The figure shows the barrier face seen from upstream, the pressure map (barrier-normal force
-per area of each cell, kPa; openings blank) at F_max and at rest with the resultant's height
-``h_F`` and the loaded height ``h`` marked, and the profile ``p(z)`` of both beside the
-triangular and uniform distributions of the same force over ``h``
+per area of each cell, kPa; openings blank) at F_max and at rest, each on its own colour scale
+(the load at rest is often a tenth of the peak's or less, which one scale would leave black),
+with the resultant's height ``h_F`` and the loaded height ``h`` marked, and the profile
+``p(z)`` of both beside the triangular and uniform distributions of the same force over ``h``
 (:mod:`slitflow.metrics.load_distribution`). A case without that output has neither.
 """
 
@@ -41,16 +42,24 @@ def _cases(results: dict[str, CaseResult]) -> list[tuple[str, CaseResult]]:
             if r.ok and r.load is not None and r.load.peak is not None]
 
 
-def _map(ax, grid: FaceGrid, s: LoadSnapshot, vmax: float, title: str, bed: float):
+def _vmax(s: LoadSnapshot) -> float:
+    """The largest cell pressure of a frame [Pa] (1 Pa for an unloaded face)."""
+    return float(np.nanmax(s.pmap)) if np.isfinite(s.pmap).any() and np.nanmax(s.pmap) > 0 \
+        else 1.0
+
+
+def _map(ax, grid: FaceGrid, s: LoadSnapshot, title: str, bed: float, ylabel: bool = True):
     mesh = ax.pcolormesh(grid.y, grid.z, np.ma.masked_invalid(s.pmap.T) / 1e3, cmap="viridis",
-                         vmin=0.0, vmax=vmax / 1e3, shading="flat")
+                         vmin=0.0, vmax=_vmax(s) / 1e3, shading="flat")
     for value, style, label in ((s.h_F, "-", "h_F"), (s.h, "--", "h")):
         if np.isfinite(value):
             ax.axhline(bed + value, color="w", ls=style, lw=1.2)
-            ax.text(grid.y[-1], bed + value, f" {label}", va="center", fontsize=8)
+            ax.text(grid.y[0] + 0.02 * (grid.y[-1] - grid.y[0]), bed + value, label,
+                    color="w", va="bottom", fontsize=8)
     ax.set_aspect("equal")
     ax.set_xlabel("y [m]")
-    ax.set_ylabel("z [m]")
+    if ylabel:
+        ax.set_ylabel("z [m]")
     ax.set_title(f"{title}, t = {s.time:.2f} s", fontsize=9)
     return mesh
 
@@ -72,12 +81,12 @@ def draw_load(cid: str, res: CaseResult):
     """The load-distribution figure of one case (see the module text)."""
     t = res.load
     bed = t.bed
-    vmax = float(np.nanmax([np.nanmax(s.pmap) if np.isfinite(s.pmap).any() else 0.0
-                            for s in (t.peak, t.rest)] + [1.0]))
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4), gridspec_kw={"width_ratios": [3, 3, 2]})
-    mesh = _map(axes[0], t.grid, t.peak, vmax, "at F_max", bed)
-    _map(axes[1], t.grid, t.rest, vmax, "at rest", bed)
-    fig.colorbar(mesh, ax=axes[:2], label="barrier-normal pressure [kPa]", shrink=0.85)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4), gridspec_kw={"width_ratios": [3, 3, 2]})
+    fig.subplots_adjust(wspace=0.35)
+    for ax, snap, title, first in ((axes[0], t.peak, "at F_max", True),
+                                   (axes[1], t.rest, "at rest", False)):
+        mesh = _map(ax, t.grid, snap, title, bed, ylabel=first)
+        fig.colorbar(mesh, ax=ax, label="barrier-normal p [kPa]", shrink=0.8, pad=0.02)
     _profile(axes[2], t.grid, t.peak, "C3", "at F_max", bed)
     _profile(axes[2], t.grid, t.rest, "C0", "at rest", bed)
     axes[2].plot([], [], "k:", label="triangular (h/3)")
