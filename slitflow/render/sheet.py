@@ -136,7 +136,8 @@ def tiles_of(pictures, rows: dict[str, dict], images: dict | None = None) -> lis
     """The sheet's tiles: the oblique end picture of each case (or its picture without the
     colour bar from ``images``, case id -> array), in a column per outlet (in the study's
     measure, :mod:`slitflow.report.language`) and value of every swept field, the closed
-    barrier last, one row per slope (``rows``: case id -> metrics row)."""
+    barrier after the open ones and a barrier-less companion last, one row per slope
+    (``rows``: case id -> metrics row)."""
     import pandas as pd
 
     from slitflow.report.language import outlet_of, value_text
@@ -150,11 +151,13 @@ def tiles_of(pictures, rows: dict[str, dict], images: dict | None = None) -> lis
         if r is None or p.view != "oblique" or p.moment.name != "end":
             continue
         closed = bool(r.get("closed"))
+        free = str(r.get("free_field")) == "True"  # a barrier-less companion
         axes = [c for c in r.keys() if "." in str(c)]
-        value = math.nan if closed else float(r.get(outlet.key) or math.nan)
-        words = ["closed" if closed else outlet.text(value)]
+        value = math.nan if closed or free else float(r.get(outlet.key) or math.nan)
+        words = ["no barrier" if free else "closed" if closed else outlet.text(value)]
         words += [value_text(c, r[c]).split(".", 1)[-1] for c in axes]
-        key = (int(closed), 0.0 if closed else value, *[str(r[c]) for c in axes])
+        key = (2 if free else int(closed), value if value == value else 0.0,
+               *[str(r[c]) for c in axes])
         image = (images or {}).get(p.case_id, p.path)
         out.append(Tile(p.case_id, float(r["slope"]), key, ", ".join(words), image))
     return out

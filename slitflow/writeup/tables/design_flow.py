@@ -194,6 +194,13 @@ def _case_json(A: Archives) -> dict:
     return json.loads(A.folder(FOLDER).attr(case, "case_json"))
 
 
+def inlet_froude(A: Archives, name: str, case: str) -> float:
+    """The inlet Froude number of ``case`` in archive ``name``, from its case record (a study
+    that does not sweep ``release.froude`` has no metrics column of it)."""
+    cj = json.loads(A.folder(name).attr(case, "case_json"))
+    return float(cj["parameters"]["release"]["froude"])
+
+
 def friction_angle(A: Archives) -> float:
     """The grains' friction angle [deg], tan^-1 of Table 1's grain-grain friction."""
     return float(np.degrees(np.arctan(float(_case_json(A)["parameters"]["contact"]["friction"]))))

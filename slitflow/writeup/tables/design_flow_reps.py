@@ -14,6 +14,7 @@ import pandas as pd
 from slitflow.report.design_flow import flow_cases
 from slitflow.writeup.filters import fmt
 from slitflow.writeup.sources import Archives
+from slitflow.writeup.tables.design_flow import inlet_froude
 from slitflow.writeup.tables.markdown import markdown_table
 
 REPS = "design_flow_reps"
@@ -27,8 +28,8 @@ def _cases(A: Archives, name: str) -> pd.DataFrame:
     d = flow_cases(A.folder(name).metrics.frame)
     if not len(d):
         return d
-    d = d[np.isclose(d["release.froude"].astype(float), INLET_FROUDE)
-          & (d["barrier"] == BARRIER)].copy()
+    inlet = np.array([inlet_froude(A, name, str(c)) for c in d["case"]])
+    d = d[np.isclose(inlet, INLET_FROUDE) & (d["barrier"] == BARRIER).to_numpy()].copy()
     d["archive"] = name
     return d
 

@@ -16,6 +16,7 @@ import pandas as pd
 from slitflow.report.design_flow import flow_cases
 from slitflow.writeup.filters import fmt
 from slitflow.writeup.sources import Archives
+from slitflow.writeup.tables.design_flow import inlet_froude
 from slitflow.writeup.tables.markdown import markdown_table
 
 STIFF = "design_stiff"
@@ -27,17 +28,20 @@ BARRIERS = ("closed", "S/D = 5")
 
 
 def _case(A: Archives, name: str, barrier: str) -> pd.Series | None:
-    """The finished ``barrier`` case at inlet Fr 14 with a finished companion, with its kn and
-    timestep from its case file; None when there is none."""
+    """The finished ``barrier`` case at inlet Fr 14 (its case record's, as a study that does not
+    sweep it has no column of it) with a finished companion, with its kn and timestep from its
+    case file; None when there is none."""
     d = flow_cases(A.folder(name).metrics.frame)
-    if not len(d):
-        return None
-    d = d[np.isclose(d["release.froude"].astype(float), INLET_FROUDE)
-          & (d["barrier"] == barrier)]
-    if not len(d):
-        return None
-    row = d.iloc[0].copy()
-    cj = json.loads(A.folder(name).attr(str(row["case"]), "case_json"))
+    d = d[d["barrier"] == barrier] if len(d) else d
+    for _, row in d.iterrows():
+        if np.isclose(inlet_froude(A, name, str(row["case"])), INLET_FROUDE):
+            cj = json.loads(A.folder(name).attr(str(row["case"]), "case_json"))
+            return _with_contact(row.copy(), cj, name)
+    return None
+
+
+def _with_contact(row: pd.Series, cj: dict, name: str) -> pd.Series:
+    """``row`` with its case's kn and timestep and the archive it came from."""
     row["kn"] = float(cj["parameters"]["contact"]["kn"])
     row["dt"] = float(cj["derived"]["timestep"])
     row["archive"] = name
