@@ -79,7 +79,7 @@ def test_a_contact_sheet_has_one_colour_bar(has_gl, tmp_path):  # noqa: F811
     tiles = [Tile(f"c{k}", 35.0, (0, k), f"S/r = {k}", tile) for k in (3, 6, 9)]
     path, crowded = contact_sheet(tiles, tmp_path / "sheet.png", "deposits", ("height", span))
     sheet = np.asarray(Image.open(path).convert("RGB")).astype(int)
-    assert crowded == 0 and sheet.shape[1] == 70 + 3 * 320 + BAR_WIDTH
+    assert crowded == 0 and 70 <= sheet.shape[1] - 3 * 320 - BAR_WIDTH < 90  # the row labels
     # the bar, at the right below the headers (52 px): cividis from light yellow at its top
     # (40 px down, below its title) to dark blue at its foot (12 px above its end)
     top, foot = sheet[52 + 42, -BAR_WIDTH + 12:-BAR_WIDTH + 32], sheet[sheet.shape[0] - 14,

@@ -1,6 +1,6 @@
-"""The contact sheet of a study: the final deposits side by side, one row per slope and one
-column per outlet and swept-field value (the closed barrier last), each tile the oblique
-picture of a case's last frame.
+"""The contact sheet of a study: the final deposits side by side, one row per slope and value
+of the swept fields and one column per outlet (the closed barrier after the open ones, a
+barrier-less companion last), each tile the oblique picture of a case's last frame.
 
 The tiles are the case pictures scaled down (the same camera and colour scale for all, so the
 sheet compares like with like), cut before their colour bar, which the sheet shows once. A
@@ -31,8 +31,14 @@ class Tile:
     case_id: str
     slope: float
     column: tuple  # sort key of the column: the closed barrier last
-    label: str  # the column's header: the outlet and the swept-field values
+    label: str  # the column's header: the outlet
     image: object  # the picture: a PNG path, or an (h, w, 3) array (a tile without its bar)
+    row: tuple = ()  # sort key of the row within its slope: the swept-field values
+    row_label: str = ""  # the row's label below the slope's, one line per swept field
+
+    def row_lines(self) -> list[str]:
+        """The row's label: the slope, then each swept field on its own line."""
+        return [f"slope {self.slope:g}°"] + [x for x in self.row_label.split("\n") if x]
 
 
 BAR_WIDTH = 110  # pixels of the sheet's colour bar column
@@ -92,39 +98,41 @@ def contact_sheet(tiles: Sequence[Tile], path: Path, title: str,
 
     if not tiles:
         return None
-    rows = sorted({t.slope for t in tiles})
+    rows = sorted({((t.slope, t.row), tuple(t.row_lines())) for t in tiles})
     cols = sorted({(t.column, t.label) for t in tiles})
     cells: dict[tuple, Tile] = {}
     crowded = 0
     for t in tiles:
-        key = (t.slope, t.column)
+        key = ((t.slope, t.row), t.column)
         if key in cells:
             crowded += 1
             continue
         cells[key] = t
+    font = ImageFont.load_default(size=14)  # Pillow's own font: no θ glyph, so "slope"
+    small = ImageFont.load_default(size=11)
+    label_w = max([ROW_LABEL] + [int(font.getlength(line)) + 12 for _, lines in rows
+                                 for line in lines])
     first = _open(tiles[0].image)
     aspect = first.height / first.width
     bar_w = BAR_WIDTH if bar is not None else 0
-    tw = min(320, (MAX_WIDTH - ROW_LABEL - bar_w) // len(cols))
-    th = int(round(tw * aspect))
-    w, h = ROW_LABEL + tw * len(cols) + bar_w, 2 * HEADER + th * len(rows)
+    tw = min(320, (MAX_WIDTH - label_w - bar_w) // len(cols))
+    th = max(int(round(tw * aspect)), 18 * max(len(lines) for _, lines in rows))
+    w, h = label_w + tw * len(cols) + bar_w, 2 * HEADER + th * len(rows)
     sheet = Image.new("RGB", (w, h), "white")
     draw = ImageDraw.Draw(sheet)
-    font = ImageFont.load_default(size=14)  # Pillow's own font: no θ glyph, so "slope"
-    small = ImageFont.load_default(size=11)
     draw.text((6, 5), title, fill="black", font=font)
     for j, (_, label) in enumerate(cols):
-        draw.text((ROW_LABEL + j * tw + 6, HEADER + 5), label, fill="black",
+        draw.text((label_w + j * tw + 6, HEADER + 5), label, fill="black",
                   font=font if len(label) * 8 < tw else small)
-    for i, s in enumerate(rows):
-        draw.text((6, 2 * HEADER + i * th + th // 2 - 8), f"slope {s:g}°", fill="black",
-                  font=font)
+    for i, (row, lines) in enumerate(rows):
+        top = 2 * HEADER + i * th + th // 2 - 9 * len(lines)
+        draw.multiline_text((6, top), "\n".join(lines), fill="black", font=font, spacing=4)
         for j, (c, _) in enumerate(cols):
-            t = cells.get((s, c))
+            t = cells.get((row, c))
             if t is None:
                 continue
-            im = _open(t.image).resize((tw, th), Image.Resampling.BOX)
-            sheet.paste(im, (ROW_LABEL + j * tw, 2 * HEADER + i * th))
+            im = _open(t.image).resize((tw, int(round(tw * aspect))), Image.Resampling.BOX)
+            sheet.paste(im, (label_w + j * tw, 2 * HEADER + i * th))
     if bar is not None:
         sheet.paste(colour_bar(bar[0], bar[1], min(h - 2 * HEADER, 360)),
                     (w - bar_w, 2 * HEADER))
@@ -132,12 +140,20 @@ def contact_sheet(tiles: Sequence[Tile], path: Path, title: str,
     return path, crowded
 
 
+def _sortable(value) -> tuple:
+    """A swept value as a sort key: numbers in numeric order, then text."""
+    try:
+        return (0, float(value), "")
+    except (TypeError, ValueError):
+        return (1, 0.0, str(value))
+
+
 def tiles_of(pictures, rows: dict[str, dict], images: dict | None = None) -> list[Tile]:
     """The sheet's tiles: the oblique end picture of each case (or its picture without the
     colour bar from ``images``, case id -> array), in a column per outlet (in the study's
-    measure, :mod:`slitflow.report.language`) and value of every swept field, the closed
-    barrier after the open ones and a barrier-less companion last, one row per slope
-    (``rows``: case id -> metrics row)."""
+    measure, :mod:`slitflow.report.language`), the closed barrier after the open ones and a
+    barrier-less companion last, and a row per slope and value of the swept fields, so that a
+    sweep reads as a grid of outlet by value (``rows``: case id -> metrics row)."""
     import pandas as pd
 
     from slitflow.report.language import outlet_of, value_text
@@ -154,10 +170,10 @@ def tiles_of(pictures, rows: dict[str, dict], images: dict | None = None) -> lis
         free = str(r.get("free_field")) == "True"  # a barrier-less companion
         axes = [c for c in r.keys() if "." in str(c)]
         value = math.nan if closed or free else float(r.get(outlet.key) or math.nan)
-        words = ["no barrier" if free else "closed" if closed else outlet.text(value)]
-        words += [value_text(c, r[c]).split(".", 1)[-1] for c in axes]
-        key = (2 if free else int(closed), value if value == value else 0.0,
-               *[str(r[c]) for c in axes])
+        label = "no barrier" if free else "closed" if closed else outlet.text(value)
+        key = (2 if free else int(closed), value if value == value else 0.0)
+        row = tuple(_sortable(r[c]) for c in axes)
+        row_label = "\n".join(value_text(c, r[c]).split(".", 1)[-1] for c in axes)
         image = (images or {}).get(p.case_id, p.path)
-        out.append(Tile(p.case_id, float(r["slope"]), key, ", ".join(words), image))
+        out.append(Tile(p.case_id, float(r["slope"]), key, label, image, row, row_label))
     return out
