@@ -33,6 +33,7 @@ REPORTS: dict[str, list[str]] = {
     "design_flow": [f"{R}/design_flow"],
     "design_volume": [f"{R}/design_volume"],
     "design_stiff": [f"{R}/design_stiff"],
+    "design_flow_reps": [f"{R}/design_flow_reps"],
     "mono40_settled": [f"{R}/mono40_settled"],
     "design": [f"{R}/paper", *_POOL, "--out", f"{R}/design", "--no-pictures",
                "--covariate-slopes", "30", "40"],

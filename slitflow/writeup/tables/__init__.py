@@ -8,11 +8,11 @@ case file beyond its metrics row, ``design_numbers`` (the numbers of ``docs/desi
 from the case files, and its per-slope tables), ``design_flow`` (the design-flow archive's
 free-field flows, barrier cases and momentum fits), ``design_volume`` (its inlet-Fr-5 cases
 beside the event-volume sweep's), ``design_stiff`` (the contact-stiffness
-sensitivity run beside its Table-1 cases), ``design_flow_reps`` (the inflow replicates at
-inlet Fr 5, S/D 3, seed by seed), ``replicates`` (the replicate runs seed by
-seed, the runs the end time stopped, the covariate model refitted) and ``two_slits`` (the
-two-slit barriers beside one slit of S and one of S/2). A template calls them as
-``tables.halt_form(A)`` or ``tables.replicates.replicate_table(A)``.
+sensitivity run beside its Table-1 cases), ``design_flow_reps`` (the inflow replicates,
+S/D 3 at inlet Fr 5 and S/D 5 at inlet Fr 14, seed by seed), ``replicates`` (the
+replicate runs seed by seed, the runs the end time stopped, the covariate model refitted)
+and ``two_slits`` (the two-slit barriers beside one slit of S and one of S/2). A template
+calls them as ``tables.halt_form(A)`` or ``tables.replicates.replicate_table(A)``.
 """
 
 from slitflow.writeup.tables import case_series as case_series

@@ -1,6 +1,6 @@
 """What the design-flow campaign's cases cost, from their case files, for ``docs/performance.md``.
 
-Each case file of the design_flow, design_volume, design_stiff and design_flow_reps archives
+Each case file of the design_flow, design_volume, design_stiff and the two replicate archives
 keeps the runner's record (``status_json``): the wall time over every attempt, the simulated
 time and step it ended at and why (quiescent, end time). The table and the ranges the text
 quotes are read from there, so they follow the archives as cases are added.
@@ -18,7 +18,8 @@ from slitflow.writeup.sources import Archives
 from slitflow.writeup.tables.markdown import markdown_table
 
 #: The archives of the designer's flow, in the order the table lists them.
-ARCHIVES = ("design_flow", "design_volume", "design_stiff", "design_flow_reps")
+ARCHIVES = ("design_flow", "design_volume", "design_stiff", "design_flow_reps",
+            "design_flow_reps5")
 #: How a halt reason reads in the table.
 HALTS = {"quiescent": "quiescent", "end_time": "end time"}
 

@@ -1,9 +1,10 @@
-"""Numbers of the inflow replicates for ``docs/design.md``: the design_flow_reps archive's
-S/D 3 slit at inlet Fr 5 with two more insertion seeds, beside the design_flow archive's run
+"""Numbers of the inflow replicates for ``docs/design.md``: a replicate archive's runs of one
+design_flow barrier and inlet with more insertion seeds, beside the design_flow archive's run
 of the same inflow (seed 12345).
 
-The three runs share the deck but for the seeds of the inflow's random insertion, so their
-spread is what one run's jam, t_clog and %nr owe to where the grains happened to enter.
+The runs share the deck but for the seeds of the inflow's random insertion, so their spread is
+what one run's jam, t_clog and %nr owe to where the grains happened to enter. Two archives:
+``design_flow_reps`` (S/D 3, inlet Fr 5) and ``design_flow_reps5`` (S/D 5, inlet Fr 14).
 """
 
 from __future__ import annotations
@@ -17,35 +18,35 @@ from slitflow.writeup.sources import Archives
 from slitflow.writeup.tables.design_flow import inlet_froude
 from slitflow.writeup.tables.markdown import markdown_table
 
-REPS = "design_flow_reps"
 TABLE1 = "design_flow"
-#: The inlet Froude number and the barrier of the replicates (design_flow_reps.toml).
-INLET_FROUDE = 5.0
-BARRIER = "S/D = 3"
+#: replicate archive -> (inlet Froude number, barrier) of its runs (its study file's)
+STUDIES = {"design_flow_reps": (5.0, "S/D = 3"), "design_flow_reps5": (14.0, "S/D = 5")}
 
 
-def _cases(A: Archives, name: str) -> pd.DataFrame:
+def _cases(A: Archives, name: str, inlet_fr: float, barrier: str) -> pd.DataFrame:
     d = flow_cases(A.folder(name).metrics.frame)
     if not len(d):
         return d
     inlet = np.array([inlet_froude(A, name, str(c)) for c in d["case"]])
-    d = d[np.isclose(inlet, INLET_FROUDE) & (d["barrier"] == BARRIER).to_numpy()].copy()
+    d = d[np.isclose(inlet, inlet_fr) & (d["barrier"] == barrier).to_numpy()].copy()
     d["archive"] = name
     return d
 
 
-def runs(A: Archives) -> pd.DataFrame:
-    """The finished S/D 3 runs at inlet Fr 5 with a finished companion, seed by seed; empty
-    until a replicate is archived."""
-    if REPS not in A.names:
+def runs(A: Archives, name: str = "design_flow_reps") -> pd.DataFrame:
+    """The finished runs of replicate archive ``name``'s barrier and inlet with a finished
+    companion, design_flow's first, seed by seed; empty until a replicate is archived."""
+    if name not in A.names:
         return pd.DataFrame()
-    reps = _cases(A, REPS)
+    inlet_fr, barrier = STUDIES[name]
+    reps = _cases(A, name, inlet_fr, barrier)
     if not len(reps):
         return reps
-    return pd.concat([_cases(A, TABLE1), reps]).sort_values("seed").reset_index(drop=True)
+    return pd.concat([_cases(A, TABLE1, inlet_fr, barrier), reps]) \
+        .sort_values("seed").reset_index(drop=True)
 
 
-def table(A: Archives) -> str:
+def table(A: Archives, name: str = "design_flow_reps") -> str:
     """One row per seed: the free-field flow, the peak, alpha_ff, where the load acts, the
     edge factor, %nr, the jam and when."""
     rows = [[str(int(r["seed"])), fmt(r["ff_froude"]), fmt(r["F_max_N"] / 1e3, ".1f"),
@@ -53,19 +54,21 @@ def table(A: Archives) -> str:
              fmt(r["pct_not_retained"], ".1f"),
              "yes" if str(r["jammed"]) == "True" else "no",
              fmt(r["t_clog"], ".1f") if str(r["jammed"]) == "True" else "–",
-             fmt(r["t_end"], ".0f"), f"`{r['archive']}`"] for _, r in runs(A).iterrows()]
+             fmt(r["t_end"], ".0f"), f"`{r['archive']}`"]
+            for _, r in runs(A, name).iterrows()]
     return markdown_table(["seed", "Fr_ff", "F_max [kN]", "α_ff", "h_F/h at F_max",
                            "edge factor", "%nr", "jammed", "t_clog [s]", "run ended at [s]",
                            "archive"], rows)
 
 
-def jams(A: Archives) -> tuple[int, int]:
+def jams(A: Archives, name: str = "design_flow_reps") -> tuple[int, int]:
     """(jammed runs, runs)."""
-    d = runs(A)
+    d = runs(A, name)
     return (int((d["jammed"].astype(str) == "True").sum()), len(d)) if len(d) else (0, 0)
 
 
-def spread(A: Archives, column: str) -> tuple[float, float]:
+def spread(A: Archives, column: str, name: str = "design_flow_reps") -> tuple[float, float]:
     """The least and largest ``column`` over the runs (NaN, NaN without any)."""
-    v = runs(A)[column].astype(float).dropna() if len(runs(A)) else pd.Series(dtype=float)
+    d = runs(A, name)
+    v = d[column].astype(float).dropna() if len(d) else pd.Series(dtype=float)
     return (float(v.min()), float(v.max())) if len(v) else (np.nan, np.nan)
