@@ -34,6 +34,7 @@ REPORTS: dict[str, list[str]] = {
     "design_volume": [f"{R}/design_volume"],
     "design_stiff": [f"{R}/design_stiff"],
     "design_flow_reps": [f"{R}/design_flow_reps"],
+    "design_flow_reps5": [f"{R}/design_flow_reps5"],
     "mono40_settled": [f"{R}/mono40_settled"],
     "design": [f"{R}/paper", *_POOL, "--out", f"{R}/design", "--no-pictures",
                "--covariate-slopes", "30", "40"],
