@@ -201,6 +201,19 @@ def inlet_froude(A: Archives, name: str, case: str) -> float:
     return float(cj["parameters"]["release"]["froude"])
 
 
+def cases_at(A: Archives, name: str, inlet_fr: float, barrier: str) -> pd.DataFrame:
+    """The finished ``barrier`` cases of archive ``name`` at inlet Froude number ``inlet_fr``
+    with a finished companion (:func:`slitflow.report.design_flow.flow_cases`), each with the
+    archive's name in column ``archive``."""
+    d = flow_cases(A.folder(name).metrics.frame)
+    if not len(d):
+        return d
+    inlet = np.array([inlet_froude(A, name, str(c)) for c in d["case"]])
+    d = d[np.isclose(inlet, inlet_fr) & (d["barrier"] == barrier).to_numpy()].copy()
+    d["archive"] = name
+    return d
+
+
 def friction_angle(A: Archives) -> float:
     """The grains' friction angle [deg], tan^-1 of Table 1's grain-grain friction."""
     return float(np.degrees(np.arctan(float(_case_json(A)["parameters"]["contact"]["friction"]))))

@@ -12,25 +12,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from slitflow.report.design_flow import flow_cases
 from slitflow.writeup.filters import fmt
 from slitflow.writeup.sources import Archives
-from slitflow.writeup.tables.design_flow import inlet_froude
+from slitflow.writeup.tables.design_flow import cases_at
 from slitflow.writeup.tables.markdown import markdown_table
 
 TABLE1 = "design_flow"
 #: replicate archive -> (inlet Froude number, barrier) of its runs (its study file's)
 STUDIES = {"design_flow_reps": (5.0, "S/D = 3"), "design_flow_reps5": (14.0, "S/D = 5")}
-
-
-def _cases(A: Archives, name: str, inlet_fr: float, barrier: str) -> pd.DataFrame:
-    d = flow_cases(A.folder(name).metrics.frame)
-    if not len(d):
-        return d
-    inlet = np.array([inlet_froude(A, name, str(c)) for c in d["case"]])
-    d = d[np.isclose(inlet, inlet_fr) & (d["barrier"] == barrier).to_numpy()].copy()
-    d["archive"] = name
-    return d
 
 
 def runs(A: Archives, name: str = "design_flow_reps") -> pd.DataFrame:
@@ -39,10 +28,10 @@ def runs(A: Archives, name: str = "design_flow_reps") -> pd.DataFrame:
     if name not in A.names:
         return pd.DataFrame()
     inlet_fr, barrier = STUDIES[name]
-    reps = _cases(A, name, inlet_fr, barrier)
+    reps = cases_at(A, name, inlet_fr, barrier)
     if not len(reps):
         return reps
-    return pd.concat([_cases(A, TABLE1, inlet_fr, barrier), reps]) \
+    return pd.concat([cases_at(A, TABLE1, inlet_fr, barrier), reps]) \
         .sort_values("seed").reset_index(drop=True)
 
 

@@ -13,10 +13,9 @@ import json
 import numpy as np
 import pandas as pd
 
-from slitflow.report.design_flow import flow_cases
 from slitflow.writeup.filters import fmt
 from slitflow.writeup.sources import Archives
-from slitflow.writeup.tables.design_flow import inlet_froude
+from slitflow.writeup.tables.design_flow import cases_at
 from slitflow.writeup.tables.markdown import markdown_table
 
 STIFF = "design_stiff"
@@ -28,23 +27,19 @@ BARRIERS = ("closed", "S/D = 5")
 
 
 def _case(A: Archives, name: str, barrier: str) -> pd.Series | None:
-    """The finished ``barrier`` case at inlet Fr 14 (its case record's, as a study that does not
-    sweep it has no column of it) with a finished companion, with its kn and timestep from its
-    case file; None when there is none."""
-    d = flow_cases(A.folder(name).metrics.frame)
-    d = d[d["barrier"] == barrier] if len(d) else d
-    for _, row in d.iterrows():
-        if np.isclose(inlet_froude(A, name, str(row["case"])), INLET_FROUDE):
-            cj = json.loads(A.folder(name).attr(str(row["case"]), "case_json"))
-            return _with_contact(row.copy(), cj, name)
-    return None
+    """The finished ``barrier`` case at inlet Fr 14 with a finished companion, with its kn and
+    timestep from its case file; None when there is none."""
+    d = cases_at(A, name, INLET_FROUDE, barrier)
+    if not len(d):
+        return None
+    row = d.iloc[0].copy()
+    return _with_contact(row, json.loads(A.folder(name).attr(str(row["case"]), "case_json")))
 
 
-def _with_contact(row: pd.Series, cj: dict, name: str) -> pd.Series:
-    """``row`` with its case's kn and timestep and the archive it came from."""
+def _with_contact(row: pd.Series, cj: dict) -> pd.Series:
+    """``row`` with its case's kn and timestep."""
     row["kn"] = float(cj["parameters"]["contact"]["kn"])
     row["dt"] = float(cj["derived"]["timestep"])
-    row["archive"] = name
     return row
 
 
