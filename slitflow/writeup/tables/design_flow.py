@@ -103,22 +103,25 @@ def _clog_text(row) -> str:
     return fmt(row["t_clog"], ".1f") if str(row["jammed"]) == "True" else "no"
 
 
+def _inlet_list(g: pd.DataFrame) -> str:
+    """The inlet Froude numbers of the rows ``g``, ascending, as text ("2, 3, 10"; "none")."""
+    return ", ".join(fmt(v, "g") for v in sorted(g["release.froude"].astype(float))) or "none"
+
+
 def jam_inlets(A: Archives, barrier: str = "S/D = 3", jammed: bool = True) -> str:
     """The inlet Froude numbers of the cases of ``barrier`` that jammed (``jammed``) or did
     not, as text ("2, 3, 10"; "none")."""
     g = _barrier(A, barrier)
     if not len(g):
         return "none"
-    g = g[(g["jammed"].astype(str) == "True") == jammed]
-    return ", ".join(fmt(v, "g") for v in sorted(g["release.froude"].astype(float))) or "none"
+    return _inlet_list(g[(g["jammed"].astype(str) == "True") == jammed])
 
 
 def inlets_above(A: Archives, column: str, value: float, barrier: str = "closed") -> str:
     """The inlet Froude numbers of the cases of ``barrier`` whose ``column`` exceeds
     ``value``, as text ("1, 2"; "none")."""
     g = _barrier(A, barrier)
-    g = g[g[column].astype(float) > value] if len(g) else g
-    return ", ".join(fmt(v, "g") for v in sorted(g["release.froude"].astype(float))) or "none"
+    return _inlet_list(g[g[column].astype(float) > value]) if len(g) else "none"
 
 
 def late_jam_inlets(A: Archives, barrier: str = "S/D = 3", within: float = 1.0) -> str:
@@ -130,8 +133,7 @@ def late_jam_inlets(A: Archives, barrier: str = "S/D = 3", within: float = 1.0) 
         return "none"
     late = (g["jammed"].astype(str) == "True") & \
         (g["t_end"].astype(float) - g["t_clog"].astype(float) < within)
-    return ", ".join(fmt(v, "g") for v in sorted(g[late]["release.froude"].astype(float))) \
-        or "none"
+    return _inlet_list(g[late])
 
 
 def barrier_cases_left(A: Archives) -> int:
@@ -175,8 +177,7 @@ def lid_inlets(A: Archives, barrier: str = "closed") -> str:
     g = _barrier(A, barrier)
     if not len(g):
         return "none"
-    g = g[g["deposit_at_lid"].astype(str) == "True"]
-    return ", ".join(fmt(v, "g") for v in sorted(g["release.froude"].astype(float))) or "none"
+    return _inlet_list(g[g["deposit_at_lid"].astype(str) == "True"])
 
 
 def between_cui_and_hubl(A: Archives, barrier: str = "closed", inlet_low: float = 7.0) -> bool:
